@@ -1,0 +1,80 @@
+"""Quantities with optional units: `5 in`, `19.5 lbf/ft`, `1.2 sg`, `3 deg/30m` -> SI floats (pint)."""
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+
+import pint
+
+from drill_twin.errors import ConfigError
+
+# Oilfield units pint does not define, or defines differently.
+_EXTRA_UNITS = [
+    "sg = 1000 * kilogram / meter ** 3 = specific_gravity",
+    "ppg = pound / gallon",
+    "ppf = pound / foot",
+    "klbf = 1000 * force_pound",
+    "kft_lbf = 1000 * foot * force_pound",
+]
+# `deg/30m` means per 30 m: give the divisor its own parentheses before pint sees it.
+_PER_NUMBER = re.compile(r"/\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([A-Za-z_]+)")
+
+
+@lru_cache(maxsize=1)
+def registry() -> pint.UnitRegistry:
+    """The one unit registry of drill_twin, with oilfield units added."""
+    ureg = pint.UnitRegistry()
+    for line in _EXTRA_UNITS:
+        ureg.define(line)
+    return ureg
+
+
+def _normalise(text: str) -> str:
+    text = text.strip().replace("ft-lbf", "ft*lbf").replace("ft.lbf", "ft*lbf").replace("lbf-ft", "lbf*ft")
+    return _PER_NUMBER.sub(r"/(\1 \2)", text)
+
+
+def to_si(value, target_unit: str, key: str, plain_unit: str | None = None) -> float:
+    """Convert a scene value to a float in `target_unit` (an SI unit string).
+
+    A bare number is taken in `plain_unit` (default: the SI target itself); a string may carry any unit of
+    the right dimension. Raises ConfigError naming `key` for anything else.
+    """
+    ureg = registry()
+    if isinstance(value, bool) or value is None:
+        raise ConfigError(key, f"expected a number or a quantity in {target_unit}, got {value!r}")
+    if isinstance(value, (int, float)):
+        quantity = ureg.Quantity(float(value), plain_unit or target_unit)
+    elif isinstance(value, str):
+        try:
+            quantity = ureg.Quantity(_normalise(value))
+        except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError) as exc:
+            raise ConfigError(key, f"unknown unit in {value!r} ({exc})") from None
+        except Exception:
+            raise ConfigError(key, f"cannot read {value!r} as a quantity") from None
+        if quantity.dimensionless and not quantity.unitless and target_unit in ("dimensionless", ""):
+            pass
+        elif quantity.unitless:
+            quantity = ureg.Quantity(float(quantity.magnitude), plain_unit or target_unit)
+    else:
+        raise ConfigError(key, f"expected a number or a quantity in {target_unit}, got {type(value).__name__}")
+    try:
+        magnitude = float(quantity.to(target_unit).magnitude)
+    except pint.errors.DimensionalityError:
+        raise ConfigError(
+            key, f"{value!r} has the wrong dimension: expected something convertible to {target_unit}"
+        ) from None
+    if magnitude != magnitude or magnitude in (float("inf"), float("-inf")):
+        raise ConfigError(key, f"{value!r} is not a finite number")
+    return magnitude
+
+
+def dimension_matches(value: str, target_unit: str) -> bool:
+    """True when a string quantity converts to `target_unit` (used where a key accepts two dimensions)."""
+    ureg = registry()
+    try:
+        q = ureg.Quantity(_normalise(value))
+        q.to(target_unit)
+        return True
+    except Exception:
+        return False

@@ -1,0 +1,47 @@
+"""ament_python package for drill_twin; also installs with plain pip (no ROS needed)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "drill_twin"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    description="Real-time digital twin of a drilling rig's drillstring, shipped as a ROS 2 node",
+    license="Apache-2.0",
+    python_requires=">=3.11",
+    packages=find_packages(include=["drill_twin", "drill_twin.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+        ("share/" + PACKAGE + "/config/scenes", glob("config/scenes/*.yaml")),
+        ("share/" + PACKAGE + "/launch", glob("launch/*.py")),
+        ("share/" + PACKAGE + "/msg_defs/msg", glob("msg_defs/msg/*.msg")),
+    ],
+    install_requires=[
+        "numpy>=2.0",
+        "numba>=0.60",
+        "scipy>=1.11",
+        "scikit-sundae>=1.2.0",
+        "pyyaml>=6.0",
+        "pint>=0.25",
+        "matplotlib>=3.8",
+        "tqdm>=4.66",
+        "mcap>=1.6.0",
+        "mcap-ros2-support>=0.6.0",
+        "rosbags>=0.11.9",
+        "cyclonedds>=11.0.1",
+    ],
+    extras_require={
+        "test": ["pytest>=8", "torque-drag==0.1.1", "well-profile==0.8.1"],
+        "bench": ["exudyn>=1.13.6", "torque-drag==0.1.1", "well-profile==0.8.1"],
+    },
+    entry_points={
+        "console_scripts": [
+            "drill-twin = drill_twin.cli.main:main",
+            "drill_twin_node = drill_twin.ros.node:main",
+        ],
+    },
+)
