@@ -13,7 +13,7 @@ import os
 import re
 import sys
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Iterator
 
@@ -42,6 +42,7 @@ SUFFIX_UNITS: dict[str, str] = {
 _MAX_SUFFIX_TOKENS = max(k.count("_") + 1 for k in SUFFIX_UNITS)
 _BRACKET = re.compile(r"^(?P<base>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
 _TIME_NAMES = {"time", "t", "timestamp", "elapsed", "elapsed_time", "datetime", "date_time", "time_stamp"}
+_EPOCH = datetime(1970, 1, 1, tzinfo=timezone.utc)
 DEFAULT_NULLS = ("", "nan", "na", "n/a", "null", "none")
 
 # Oilfield spellings pint reads differently or not at all, fixed before pint sees a bracketed unit.
@@ -146,19 +147,23 @@ def _parse_float(cell: str, decimal_comma: bool) -> float:
     return float(cell)
 
 
-def _parse_time(cell: str, factor: float, where: str) -> float:
-    """Seconds from a numeric cell (times `factor`) or an ISO 8601 date-time (UTC if naive)."""
+def _parse_time_ns(cell: str, factor: float, where: str, decimal_comma: bool = False) -> int:
+    """Nanoseconds from a numeric cell (times `factor` s per unit) or an ISO 8601 date-time (UTC if naive)."""
     try:
-        return float(cell) * factor
+        t_s = _parse_float(cell, decimal_comma) * factor
     except ValueError:
         pass
+    else:
+        if not math.isfinite(t_s):
+            raise InputError(f"{where}: time {cell!r} is not finite")
+        return round(t_s * 1e9)
     try:
         dt = datetime.fromisoformat(cell.strip())
     except ValueError:
         raise InputError(f"{where}: time {cell!r} is neither a number nor an ISO 8601 date-time") from None
     if dt.tzinfo is None:
         dt = dt.replace(tzinfo=timezone.utc)
-    return dt.timestamp()
+    return (dt - _EPOCH) // timedelta(microseconds=1) * 1000
 
 
 def plan_columns(
@@ -329,57 +334,75 @@ def import_csv(
                                              sort_keys=True),
         }
         ncols = len(header)
-        t_prev = -math.inf
-        with BagRecorder(out_path, flush_period_s=None, compression=compression, custom_data=custom) as rec:
-            for p in plans:
-                rec.add_topic(p.topic, T.FLOAT64)
-
-            def rows():
-                if first is not None:
-                    yield lineno, first
-                n = lineno
-                for row in reader:
-                    n += 1
-                    yield n, row
-
-            for n, row in rows():
-                if not row or not any(c.strip() for c in row):
-                    continue
-                if len(row) != ncols:
-                    raise InputError(f"{csv_path}: line {n} has {len(row)} cells, the header has {ncols}")
-                t_s = _parse_time(row[ti], t_factor, f"{csv_path}: line {n}") + time_offset_s
-                if not math.isfinite(t_s):
-                    raise InputError(f"{csv_path}: line {n}: time {row[ti]!r} is not finite")
-                if t_s <= t_prev:
-                    raise InputError(
-                        f"{csv_path}: line {n}: time {t_s:.9g} s does not increase (previous row {t_prev:.9g} s)")
-                if max_time_s is not None and t_s > max_time_s:
-                    break
-                if t_s < 0:
-                    raise InputError(f"{csv_path}: line {n}: time {t_s:.9g} s is negative; shift it with --time-offset")
-                t_prev = t_s
-                t_ns = round(t_s * 1e9)
+        t_prev = -(2**63)
+        offset_ns = round(time_offset_s * 1e9)
+        max_ns = None if max_time_s is None else round(max_time_s * 1e9)
+        try:
+            with BagRecorder(out_path, flush_period_s=None, compression=compression, custom_data=custom) as rec:
                 for p in plans:
-                    cell = row[p.index].strip()
-                    if cell.lower() in nulls:
-                        result.skipped[p.topic] += 1
+                    rec.add_topic(p.topic, T.FLOAT64)
+
+                def rows():
+                    if first is not None:
+                        yield lineno, first
+                    n = lineno
+                    for row in reader:
+                        n += 1
+                        yield n, row
+
+                for n, row in rows():
+                    if not row or not any(c.strip() for c in row):
                         continue
-                    try:
-                        v = _parse_float(cell, decimal_comma) * p.factor
-                    except ValueError:
-                        raise InputError(f"{csv_path}: line {n}, column {p.column!r}: {cell!r} is not a number") from None
-                    if not math.isfinite(v):
-                        result.skipped[p.topic] += 1
-                        continue
-                    rec.write(p.topic, {"data": v}, t_ns, t_ns)
-                    result.messages[p.topic] += 1
-                if result.rows == 0:
-                    result.t_first_s = t_s
-                result.rows += 1
-                result.t_last_s = t_s
+                    if len(row) != ncols:
+                        raise InputError(f"{csv_path}: line {n} has {len(row)} cells, the header has {ncols}")
+                    t_ns = _parse_time_ns(row[ti], t_factor, f"{csv_path}: line {n}", decimal_comma) + offset_ns
+                    t_s = t_ns * 1e-9
+                    if t_ns <= t_prev:
+                        raise InputError(f"{csv_path}: line {n}: time {t_s:.9g} s does not increase "
+                                         f"(previous row {t_prev * 1e-9:.9g} s)")
+                    if max_ns is not None and t_ns > max_ns:
+                        break
+                    if t_ns < 0:
+                        raise InputError(f"{csv_path}: line {n}: time {t_s:.9g} s is negative; shift it with --time-offset")
+                    t_prev = t_ns
+                    for p in plans:
+                        cell = row[p.index].strip()
+                        if cell.lower() in nulls:
+                            result.skipped[p.topic] += 1
+                            continue
+                        try:
+                            v = _parse_float(cell, decimal_comma) * p.factor
+                        except ValueError:
+                            raise InputError(f"{csv_path}: line {n}, column {p.column!r}: {cell!r} is not a number") from None
+                        if not math.isfinite(v):
+                            result.skipped[p.topic] += 1
+                            continue
+                        rec.write(p.topic, {"data": v}, t_ns, t_ns)
+                        result.messages[p.topic] += 1
+                    if result.rows == 0:
+                        result.t_first_s = t_s
+                        if not _is_number(row[ti], decimal_comma):  # ISO date-times carry their own unit
+                            result.notes = [x for x in result.notes if not x.startswith("time column")]
+                    result.rows += 1
+                    result.t_last_s = t_s
+        except (UnicodeDecodeError, csv.Error) as exc:
+            out_path.unlink(missing_ok=True)
+            raise InputError(f"{csv_path}: unreadable after line {lineno} ({type(exc).__name__}: {exc})") from None
+        except BaseException:
+            out_path.unlink(missing_ok=True)  # no half-converted bag left behind
+            raise
         if result.rows == 0:
+            out_path.unlink(missing_ok=True)
             raise InputError(f"{csv_path}: no data rows" + (f" up to {max_time_s} s" if max_time_s is not None else ""))
     return result
+
+
+def _is_number(cell: str, decimal_comma: bool) -> bool:
+    try:
+        _parse_float(cell.strip(), decimal_comma)
+        return True
+    except ValueError:
+        return False
 
 
 def _is_text(cell: str, decimal_comma: bool) -> bool:

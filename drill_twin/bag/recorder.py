@@ -9,11 +9,13 @@ readable up to the last flush; `close()` writes the summary and indexes.
 """
 from __future__ import annotations
 
+import atexit
 import json
 import math
 import os
 import threading
 import time
+import weakref
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Mapping
@@ -157,6 +159,27 @@ def qos_yaml(profiles: list[QosProfile]) -> str:
     return to_yaml([p.to_yaml_dict() for p in profiles]) if profiles else "[]"
 
 
+_OPEN: "weakref.WeakSet[BagRecorder]" = weakref.WeakSet()
+
+
+@atexit.register
+def _close_open_recorders() -> None:
+    """A normal interpreter exit (sys.exit, end of script) still finishes every bag."""
+    for rec in list(_OPEN):
+        try:
+            rec.close()
+        except Exception:
+            pass
+
+
+def _flush_loop(ref, stop: threading.Event, period: float) -> None:
+    while not stop.wait(period / 4):
+        rec = ref()
+        if rec is None or not rec._flush_if_due():
+            return
+        del rec
+
+
 _COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
@@ -223,8 +246,11 @@ class BagRecorder:
         self._stop = threading.Event()
         self._thread = None
         if flush_period_s is not None and flush_thread:
-            self._thread = threading.Thread(target=self._flush_loop, name="bag-flush", daemon=True)
+            # The thread holds only a weak reference, so a recorder dropped without close() is collected.
+            self._thread = threading.Thread(target=_flush_loop, args=(weakref.ref(self), self._stop, flush_period_s),
+                                            name="bag-flush", daemon=True)
             self._thread.start()
+        _OPEN.add(self)
 
     # -- topics and messages ------------------------------------------------------------------------
 
@@ -300,14 +326,14 @@ class BagRecorder:
         self._unflushed = 0
         self._last_flush = time.monotonic()
 
-    def _flush_loop(self) -> None:
-        period = self.flush_period_s
-        while not self._stop.wait(period / 2):
-            with self._lock:
-                if self._closed:
-                    return
-                if self._unflushed and time.monotonic() - self._last_flush >= period:
-                    self._flush_locked()
+    def _flush_if_due(self) -> bool:
+        """Flush when messages have waited a flush period; False once closed (ends the timer thread)."""
+        with self._lock:
+            if self._closed:
+                return False
+            if self._unflushed and time.monotonic() - self._last_flush >= self.flush_period_s:
+                self._flush_locked()
+            return True
 
     def _check_open(self) -> None:
         if self._closed:
@@ -357,6 +383,7 @@ class BagRecorder:
                     os.fsync(self._stream.fileno())
             finally:
                 self._stream.close()
+                _OPEN.discard(self)
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=1.0)
 

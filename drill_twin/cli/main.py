@@ -10,6 +10,10 @@ from drill_twin.errors import DrillTwinError
 # Each module has `register(subparsers)` that adds its subcommand and sets `func`.
 SUBCOMMAND_MODULES = [
     "drill_twin.cli.td",
+    "drill_twin.cli.bag_import",
+    "drill_twin.cli.bench",
+    "drill_twin.cli.simulate",
+    "drill_twin.cli.verify",
 ]
 
 

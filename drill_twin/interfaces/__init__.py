@@ -169,8 +169,10 @@ def from_dict(typename: str, data: Any = None) -> Any:
 def to_dict(msg: Any) -> Any:
     """Nested dict/list/scalar view of a message (rosbags or DDS-layer dataclass)."""
     if dataclasses.is_dataclass(msg) and not isinstance(msg, type):
+        rosbags_type = getattr(msg, "__msgtype__", None)   # rosbags lists constants as fields too
+        skip = set(constants(rosbags_type)) if isinstance(rosbags_type, str) else set()
         return {f.name: to_dict(getattr(msg, f.name)) for f in dataclasses.fields(msg)
-                if f.name != "__msgtype__"}
+                if f.name != "__msgtype__" and f.name not in skip}
     if isinstance(msg, np.ndarray):
         return msg.tolist()
     if isinstance(msg, (list, tuple)):

@@ -82,7 +82,8 @@ class SoftStringModel:
         self.nodes_md_m = self.segments.nodes_md_m
         _, self.node_tangents, _, _ = self.path.lookup(self.nodes_md_m)
         t_mid = self.node_tangents[:-1] + self.node_tangents[1:]
-        self.inc_mid_rad = np.arccos(np.clip(t_mid[:, 2] / np.linalg.norm(t_mid, axis=1), -1, 1))
+        # inclination of the mid-arc tangent; atan2 needs no normalisation and is exact near 0 and 180 deg
+        self.inc_mid_rad = np.arctan2(np.hypot(t_mid[:, 0], t_mid[:, 1]), t_mid[:, 2])
 
     def run(self, operation: str, friction: float | np.ndarray | None = None) -> TDProfile:
         """Loads along the string for one operation (see OPERATIONS) at the scene's speeds and bit loads.

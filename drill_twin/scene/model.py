@@ -174,3 +174,9 @@ class Scene:
     def section(self, name: str) -> SimpleNamespace:
         """An extra section (rig, bit_rock, ...) as attributes, defaults filled in."""
         return self.sections[name]
+
+
+# Sections of the dynamic models and the twin (rig, bit_rock, model, solver): drill_twin/scene/twin_sections.py
+from drill_twin.scene.twin_sections import TWIN_SECTIONS  # noqa: E402
+
+EXTRA_SECTIONS.update(TWIN_SECTIONS)

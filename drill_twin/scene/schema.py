@@ -34,19 +34,32 @@ class Field:
     attr: str | None = None
 
 
-def _check(value, check, where: str):
+def _display(field: Field | None):
+    """Formatter for messages: values in the field's plain unit (degrees, rpm) when it has one, else SI."""
+    if field is None or field.unit is None or field.unit in ("dimensionless", ""):
+        return lambda v: f"{v:g}"
+    if not field.plain_unit or field.plain_unit == field.unit:
+        return lambda v: f"{v:g} {field.unit}"
+    from drill_twin.scene.units import registry
+
+    factor = float(registry().Quantity(1.0, field.unit).to(field.plain_unit).magnitude)
+    return lambda v: f"{v * factor:g} {field.plain_unit}"
+
+
+def _check(value, check, where: str, field: Field | None = None):
     if check is None or value is None:
         return
+    show = _display(field) if not isinstance(value, str) else repr
     if check == "positive" and not value > 0:
-        raise ConfigError(where, f"must be positive, got {value:g}")
+        raise ConfigError(where, f"must be positive, got {show(value)}")
     if check == "nonneg" and not value >= 0:
-        raise ConfigError(where, f"must not be negative, got {value:g}")
+        raise ConfigError(where, f"must not be negative, got {show(value)}")
     if check == "fraction" and not 0 <= value <= 1:
-        raise ConfigError(where, f"must be between 0 and 1, got {value:g}")
+        raise ConfigError(where, f"must be between 0 and 1, got {show(value)}")
     if isinstance(check, tuple) and check[0] == "range":
         lo, hi = check[1], check[2]
         if not lo <= value <= hi:
-            raise ConfigError(where, f"must be between {lo:g} and {hi:g}, got {value:g}")
+            raise ConfigError(where, f"must be between {show(lo)} and {show(hi)}, got {show(value)}")
     if isinstance(check, tuple) and check[0] == "choice" and value not in check[1]:
         raise ConfigError(where, f"must be one of {', '.join(map(str, check[1]))}, got {value!r}")
 
@@ -75,7 +88,7 @@ def read_value(raw, field: Field, where: str):
         if not isinstance(raw, field.kind):
             raise ConfigError(where, f"expected {field.kind.__name__}, got {type(raw).__name__}")
         value = raw
-    _check(value, field.check, where)
+    _check(value, field.check, where, field)
     return value
 
 

@@ -66,21 +66,21 @@ def discretise(scene: Scene, max_segment_m: float = 10.0, bha_segment_m: float |
     defaults, breaking at every component boundary and every hole-section boundary."""
     if max_segment_m <= 0 or (bha_segment_m is not None and bha_segment_m <= 0):
         raise ConfigError("segment_length", "segment lengths must be positive")
-    edges = [0.0]
+    edges = [np.zeros(1)]
     owners = []
+    ranges = component_ranges(scene)
     for idx in reversed(range(len(scene.string))):
         comp = scene.string[idx]
-        top, bottom = component_ranges(scene)[idx]
+        top, bottom = ranges[idx]
         seg = comp.segment_length_m or (bha_segment_m if comp.is_bha and bha_segment_m else max_segment_m)
         cuts = [top, bottom] + [h.bottom_md_m for h in scene.hole if top < h.bottom_md_m < bottom]
         cuts = sorted(set(cuts))
         for a, b in zip(cuts[:-1], cuts[1:]):
             n = max(1, int(np.ceil((b - a) / seg - 1e-9)))
-            pts = np.linspace(a, b, n + 1)[1:]
-            edges.extend(pts.tolist())
-            owners.extend([idx] * n)
-    edges = np.array(edges)
-    owners = np.array(owners, dtype=np.int64)
+            edges.append(np.linspace(a, b, n + 1)[1:])
+            owners.append(np.full(n, idx, dtype=np.int64))
+    edges = np.concatenate(edges)
+    owners = np.concatenate(owners)
     mids = 0.5 * (edges[:-1] + edges[1:])
     return _fill(scene, edges[:-1], edges[1:], owners, mids)
 
@@ -88,13 +88,18 @@ def discretise(scene: Scene, max_segment_m: float = 10.0, bha_segment_m: float |
 def _fill(scene: Scene, top, bottom, owners, mids) -> StringSegments:
     comps = scene.string
     rho_mud = scene.fluid.density_kg_m3
-    od = np.array([comps[i].od_m for i in owners])
-    idd = np.array([comps[i].id_m for i in owners])
-    tj = np.array([comps[i].tool_joint_od_m or comps[i].od_m for i in owners])
-    mass = np.array([comps[i].linear_mass_kg_m for i in owners])
-    rho_steel = np.array([comps[i].density_kg_m3 for i in owners])
-    e = np.array([comps[i].youngs_modulus_pa for i in owners])
-    g = np.array([comps[i].shear_modulus_pa for i in owners])
+
+    def per_segment(values, index):
+        # one value per component (or hole section), gathered per segment: vectorised, no Python loop
+        return np.asarray(values, dtype=float)[index]
+
+    od = per_segment([c.od_m for c in comps], owners)
+    idd = per_segment([c.id_m for c in comps], owners)
+    tj = per_segment([c.tool_joint_od_m or c.od_m for c in comps], owners)
+    mass = per_segment([c.linear_mass_kg_m for c in comps], owners)
+    rho_steel = per_segment([c.density_kg_m3 for c in comps], owners)
+    e = per_segment([c.youngs_modulus_pa for c in comps], owners)
+    g = per_segment([c.shear_modulus_pa for c in comps], owners)
     area = np.pi / 4 * (od**2 - idd**2)
     inertia = np.pi / 64 * (od**4 - idd**4)
     hole_idx = np.searchsorted([h.bottom_md_m for h in scene.hole], mids)
@@ -113,8 +118,8 @@ def _fill(scene: Scene, top, bottom, owners, mids) -> StringSegments:
         ei_nm2=e * inertia,
         gj_nm2=g * 2 * inertia,
         polar_inertia_kg_m=mass * (od**2 + idd**2) / 8.0,
-        hole_diameter_m=np.array([scene.hole[i].diameter_m for i in hole_idx]),
-        friction=np.array([scene.hole[i].friction for i in hole_idx]),
-        static_friction=np.array([scene.hole[i].static_friction for i in hole_idx]),
-        is_bha=np.array([comps[i].is_bha for i in owners]),
+        hole_diameter_m=per_segment([h.diameter_m for h in scene.hole], hole_idx),
+        friction=per_segment([h.friction for h in scene.hole], hole_idx),
+        static_friction=per_segment([h.static_friction for h in scene.hole], hole_idx),
+        is_bha=np.array([c.is_bha for c in comps], dtype=bool)[owners],
     )

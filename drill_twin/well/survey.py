@@ -48,32 +48,6 @@ def minimum_curvature(md_m, tangents):
 
 
 @njit(cache=True)
-def _rotate(v, axis, angle):
-    """Rodrigues rotation of v about unit axis."""
-    c = np.cos(angle)
-    s = np.sin(angle)
-    d = axis[0] * v[0] + axis[1] * v[1] + axis[2] * v[2]
-    out = np.empty(3)
-    out[0] = v[0] * c + (axis[1] * v[2] - axis[2] * v[1]) * s + axis[0] * d * (1.0 - c)
-    out[1] = v[1] * c + (axis[2] * v[0] - axis[0] * v[2]) * s + axis[1] * d * (1.0 - c)
-    out[2] = v[2] * c + (axis[0] * v[1] - axis[1] * v[0]) * s + axis[2] * d * (1.0 - c)
-    return out
-
-
-@njit(cache=True)
-def _arc_axis(t1, t2, b):
-    axis = np.empty(3)
-    axis[0] = t1[1] * t2[2] - t1[2] * t2[1]
-    axis[1] = t1[2] * t2[0] - t1[0] * t2[2]
-    axis[2] = t1[0] * t2[1] - t1[1] * t2[0]
-    nrm = np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
-    if nrm < 1e-14:
-        axis[:] = 0.0
-        return axis
-    return axis / nrm
-
-
-@njit(cache=True)
 def transport_frames(tangents, dogleg):
     """Parallel-transported normal u at each station (v = t x u): the smallest rotation carries u from one
     station's tangent to the next, so the frame is regular in vertical, inclined and horizontal hole."""
@@ -81,27 +55,52 @@ def transport_frames(tangents, dogleg):
     u = np.zeros((n, 3))
     t0 = tangents[0]
     # start from north projected off the tangent, or east if the hole starts pointing north
-    ref = np.array([1.0, 0.0, 0.0])
+    r0, r1, r2 = 1.0, 0.0, 0.0
     if abs(t0[0]) > 0.9:
-        ref = np.array([0.0, 1.0, 0.0])
-    d = ref[0] * t0[0] + ref[1] * t0[1] + ref[2] * t0[2]
-    u0 = ref - d * t0
-    u[0] = u0 / np.sqrt(u0[0] ** 2 + u0[1] ** 2 + u0[2] ** 2)
+        r0, r1 = 0.0, 1.0
+    d = r0 * t0[0] + r1 * t0[1] + r2 * t0[2]
+    u0, u1, u2 = r0 - d * t0[0], r1 - d * t0[1], r2 - d * t0[2]
+    nu = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    u[0, 0], u[0, 1], u[0, 2] = u0 / nu, u1 / nu, u2 / nu
     for i in range(1, n):
-        axis = _arc_axis(tangents[i - 1], tangents[i], dogleg[i])
-        ui = _rotate(u[i - 1], axis, dogleg[i]) if dogleg[i] > 1e-12 else u[i - 1].copy()
+        u0, u1, u2 = u[i - 1, 0], u[i - 1, 1], u[i - 1, 2]
+        b = dogleg[i]
+        if b > 1e-12:
+            a0, a1, a2 = _axis3(tangents[i - 1], tangents[i])
+            c = np.cos(b)
+            sb = np.sin(b)
+            d = a0 * u0 + a1 * u1 + a2 * u2
+            w0 = u0 * c + (a1 * u2 - a2 * u1) * sb + a0 * d * (1.0 - c)
+            w1 = u1 * c + (a2 * u0 - a0 * u2) * sb + a1 * d * (1.0 - c)
+            w2 = u2 * c + (a0 * u1 - a1 * u0) * sb + a2 * d * (1.0 - c)
+            u0, u1, u2 = w0, w1, w2
         # remove round-off drift off the new tangent
-        d = ui[0] * tangents[i, 0] + ui[1] * tangents[i, 1] + ui[2] * tangents[i, 2]
-        ui = ui - d * tangents[i]
-        u[i] = ui / np.sqrt(ui[0] ** 2 + ui[1] ** 2 + ui[2] ** 2)
+        t = tangents[i]
+        d = u0 * t[0] + u1 * t[1] + u2 * t[2]
+        u0, u1, u2 = u0 - d * t[0], u1 - d * t[1], u2 - d * t[2]
+        nu = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        u[i, 0], u[i, 1], u[i, 2] = u0 / nu, u1 / nu, u2 / nu
     return u
+
+
+@njit(cache=True)
+def _axis3(t1, t2):
+    """Unit rotation axis t1 x t2 / |t1 x t2| as scalars (zeros when the tangents are parallel)."""
+    ax = t1[1] * t2[2] - t1[2] * t2[1]
+    ay = t1[2] * t2[0] - t1[0] * t2[2]
+    az = t1[0] * t2[1] - t1[1] * t2[0]
+    nrm = np.sqrt(ax * ax + ay * ay + az * az)
+    if nrm < 1e-14:
+        return 0.0, 0.0, 0.0
+    return ax / nrm, ay / nrm, az / nrm
 
 
 @njit(cache=True)
 def path_lookup(md_query, st_md, st_pos, st_tan, st_u, dogleg):
     """Position, tangent, transported normal u and curvature (rad/m) at each queried MD (exact on the arcs).
 
-    MD outside the stations is clamped to the ends (straight extrapolation is not done).
+    MD outside the stations is clamped to the ends (straight extrapolation is not done). Scalar arithmetic
+    only inside the loop (no per-query allocation): this is the hot lookup of every model set-up.
     """
     m = md_query.shape[0]
     n = st_md.shape[0]
@@ -109,13 +108,26 @@ def path_lookup(md_query, st_md, st_pos, st_tan, st_u, dogleg):
     tan = np.empty((m, 3))
     nrm = np.empty((m, 3))
     kappa = np.empty(m)
+    j = 1
+    s_prev = -np.inf
     for q in range(m):
         s = md_query[q]
         if s <= st_md[0]:
             s = st_md[0]
         if s >= st_md[n - 1]:
             s = st_md[n - 1]
-        j = np.searchsorted(st_md, s, side="right")
+        # queries usually come sorted (nodes along the string): walk on a few stations from the last
+        # hit before falling back to a binary search
+        if s >= s_prev:
+            steps = 0
+            while j < n and st_md[j] <= s and steps < 8:
+                j += 1
+                steps += 1
+            if j < n and st_md[j] <= s:
+                j = np.searchsorted(st_md, s, side="right")
+        else:
+            j = np.searchsorted(st_md, s, side="right")
+        s_prev = s
         if j >= n:
             j = n - 1
         if j < 1:
@@ -132,19 +144,28 @@ def path_lookup(md_query, st_md, st_pos, st_tan, st_u, dogleg):
                 nrm[q, k] = st_u[i, k]
             kappa[q] = 0.0
             continue
-        axis = _arc_axis(t1, st_tan[j], b)
+        a0, a1, a2 = _axis3(t1, st_tan[j])
         alpha = b * ds / length
         radius = length / b
+        ca = np.cos(alpha)
+        sa = np.sin(alpha)
         # unit normal toward the arc's centre: axis x t1
-        nc = np.empty(3)
-        nc[0] = axis[1] * t1[2] - axis[2] * t1[1]
-        nc[1] = axis[2] * t1[0] - axis[0] * t1[2]
-        nc[2] = axis[0] * t1[1] - axis[1] * t1[0]
-        for k in range(3):
-            pos[q, k] = st_pos[i, k] + radius * (np.sin(alpha) * t1[k] + (1.0 - np.cos(alpha)) * nc[k])
-            tan[q, k] = np.cos(alpha) * t1[k] + np.sin(alpha) * nc[k]
-        uq = _rotate(st_u[i], axis, alpha)
-        for k in range(3):
-            nrm[q, k] = uq[k]
+        n0 = a1 * t1[2] - a2 * t1[1]
+        n1 = a2 * t1[0] - a0 * t1[2]
+        n2 = a0 * t1[1] - a1 * t1[0]
+        pos[q, 0] = st_pos[i, 0] + radius * (sa * t1[0] + (1.0 - ca) * n0)
+        pos[q, 1] = st_pos[i, 1] + radius * (sa * t1[1] + (1.0 - ca) * n1)
+        pos[q, 2] = st_pos[i, 2] + radius * (sa * t1[2] + (1.0 - ca) * n2)
+        tan[q, 0] = ca * t1[0] + sa * n0
+        tan[q, 1] = ca * t1[1] + sa * n1
+        tan[q, 2] = ca * t1[2] + sa * n2
+        # Rodrigues rotation of the station's u about the arc axis by alpha
+        u0 = st_u[i, 0]
+        u1 = st_u[i, 1]
+        u2 = st_u[i, 2]
+        d = a0 * u0 + a1 * u1 + a2 * u2
+        nrm[q, 0] = u0 * ca + (a1 * u2 - a2 * u1) * sa + a0 * d * (1.0 - ca)
+        nrm[q, 1] = u1 * ca + (a2 * u0 - a0 * u2) * sa + a1 * d * (1.0 - ca)
+        nrm[q, 2] = u2 * ca + (a0 * u1 - a1 * u0) * sa + a2 * d * (1.0 - ca)
         kappa[q] = b / length
     return pos, tan, nrm, kappa

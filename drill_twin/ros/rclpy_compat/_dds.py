@@ -216,5 +216,11 @@ class DdsParticipant:
         except Exception:  # noqa: BLE001 - best effort on the way out
             pass
         self._topics.clear()
+        # delete now (children go with it) so a later init can recreate the domain at once
+        for entity in (self.participant, self._domain):
+            try:
+                entity.__del__()
+            except Exception:  # noqa: BLE001
+                pass
         self.participant = None
         self._domain = None

@@ -52,6 +52,9 @@ class RosMessage:
     def __setattr__(self, name: str, value: Any) -> None:
         check = self._checks.get(name)
         if check is None:
+            if name == "sample_info":        # cyclonedds attaches the DDS SampleInfo on take()
+                object.__setattr__(self, name, value)
+                return
             raise AttributeError(f"{type(self).__name__} has no field {name!r}")
         object.__setattr__(self, name, check(name, value))
 
@@ -152,7 +155,7 @@ def message_class(typename: str) -> type:
     if name != typename:
         return message_class(name)
     pkg, _sub, short = name.split("/")
-    bases = (RosMessage, IdlStruct)
+    bases = (IdlStruct, RosMessage)   # IdlStruct first: XTypes builder reads __base__
     ns = IdlMeta.__prepare__(short, bases, typename=interfaces.dds_typename(name))
     checks, ftypes = {}, {}
     fdescs = interfaces.fields(name) or [("structure_needs_at_least_one_member", (Nodetype.BASE, ("uint8", 0)))]
@@ -170,6 +173,39 @@ def message_class(typename: str) -> type:
     for cname, value in interfaces.constants(name).items():
         type.__setattr__(cls, cname, value)
     return cls
+
+
+def from_dict(msg_type: type | str, data: Any = None):
+    """DDS-layer message built from a nested dict (or rosbags message); missing fields keep defaults."""
+    cls = message_class(msg_type) if isinstance(msg_type, str) else msg_type
+    if data is None:
+        return cls()
+    kwargs = {}
+    for fname, desc in interfaces.fields(cls._ros_typename):
+        if isinstance(data, dict):
+            if fname not in data:
+                continue
+            value = data[fname]
+        elif hasattr(data, fname):
+            value = getattr(data, fname)
+        else:
+            continue
+        kwargs[fname] = _from_value(desc, value)
+    return cls(**kwargs)
+
+
+def _from_value(desc, value):
+    kind, args = desc
+    if kind == Nodetype.BASE:
+        base = args[0]
+        if base in _FLOAT_MAX:
+            return float(value)
+        if base == "bool":
+            return bool(value)
+        return value if base == "string" else int(value)
+    if kind == Nodetype.NAME:
+        return from_dict(args, value)
+    return [_from_value(args[0], v) for v in value]
 
 
 def ros_typename(msg_type: type) -> str:

@@ -1,0 +1,456 @@
+"""Read MCAP bags (ours or rosbag2's) for replay, with one-line InputErrors for bags that cannot be used.
+
+The whole file is scanned record by record at open, so a bag cut short (a recorder killed with SIGKILL,
+a copy interrupted) is read up to its last complete chunk and `truncated` says where it stopped. Messages
+decode with drill_twin.interfaces when the bag's schema is our definition, else with a typestore built
+from the schema text the bag carries (so any rosbag2 bag with ros2msg schemas decodes).
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import struct
+from dataclasses import dataclass, field
+from io import BytesIO
+from pathlib import Path
+from typing import Any, Iterable, Iterator, Mapping
+
+import numpy as np
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import breakup_chunk
+
+from drill_twin import interfaces
+from drill_twin.errors import InputError
+
+MAGIC = b"\x89MCAP0\r\n"
+_RECORD_NAMES = {int(op): op.name for op in Opcode}
+
+
+@dataclass
+class TopicInfo:
+    """One topic of a bag: type, message count, times (ns), QoS YAML and type hash from channel metadata."""
+
+    name: str
+    typename: str
+    message_encoding: str
+    schema_encoding: str
+    count: int = 0
+    first_ns: int | None = None
+    last_ns: int | None = None
+    offered_qos_profiles: str = ""
+    type_hash: str = ""
+    channel_ids: list[int] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class BagMessage:
+    """A message with its topic, type, log (receive) and publish (stamp) times in ns, and decoded payload."""
+
+    topic: str
+    typename: str
+    log_time_ns: int
+    publish_time_ns: int
+    msg: Any
+
+
+def _fmt_s(t_ns: int) -> str:
+    return f"{t_ns / 1e9:.9f}".rstrip("0").rstrip(".") + " s"
+
+
+class BagReader:
+    """An MCAP bag scanned into memory: `topics`, `messages()`, `series()`, and checks for replay.
+
+    allow_truncated=False turns a cut-short file into an InputError instead of a `truncated` note.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, allow_truncated: bool = True):
+        self.path = Path(path)
+        self.truncated: str | None = None
+        self.warnings: list[str] = []
+        self.header: Header | None = None
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.topics: dict[str, TopicInfo] = {}
+        self._chan: list[int] = []
+        self._log: list[int] = []
+        self._pub: list[int] = []
+        self._data: list[bytes] = []
+        self._decoders: dict[int, Any] = {}
+        self._scan()
+        self._build_topics()
+        if self.truncated:
+            if not allow_truncated:
+                raise InputError(self.truncated)
+            self.warnings.append(self.truncated)
+
+    # -- scanning -----------------------------------------------------------------------------------
+
+    def _scan(self) -> None:
+        name = str(self.path)
+        try:
+            data = self.path.read_bytes()
+        except FileNotFoundError:
+            raise InputError(f"{name}: no such bag file") from None
+        except IsADirectoryError:
+            mcaps = sorted(self.path.glob("*.mcap"))
+            if len(mcaps) == 1:  # a rosbag2 directory with one MCAP file
+                self.path = mcaps[0]
+                return self._scan()
+            raise InputError(f"{name} is a directory with {len(mcaps)} .mcap files; give one file") from None
+        except OSError as exc:
+            raise InputError(f"{name}: cannot read ({exc.strerror})") from None
+        size = len(data)
+        if size == 0:
+            raise InputError(f"{name} is empty (0 bytes), not an MCAP bag")
+        if not data.startswith(MAGIC):
+            if MAGIC.startswith(data[:8]):
+                raise InputError(f"{name} is truncated after {size} bytes, inside the MCAP magic; nothing readable")
+            hint = " (SQLite: a rosbag2 .db3 bag; convert it to MCAP)" if data.startswith(b"SQLite format 3") else ""
+            raise InputError(f"{name} is not an MCAP file (starts with {data[:8]!r}){hint}")
+        pos = len(MAGIC)
+        footer_seen = False
+        while pos < size:
+            start = pos
+            if size - pos < 9:
+                self._cut(start, size, "in the middle of a record header")
+                return
+            opcode = data[pos]
+            (length,) = struct.unpack_from("<Q", data, pos + 1)
+            pos += 9
+            kind = _RECORD_NAMES.get(opcode, f"0x{opcode:02x}")
+            if length > size - pos:
+                self._cut(start, size, f"inside a {kind} record of {length} bytes")
+                return
+            body = data[pos:pos + length]
+            pos += length
+            try:
+                self._record(opcode, body)
+            except (McapError, struct.error, ValueError, UnicodeDecodeError, EOFError) as exc:
+                self._cut(start, size, f"at a corrupt {kind} record ({type(exc).__name__}: {exc})")
+                return
+            if opcode == Opcode.FOOTER:
+                footer_seen = True
+                break
+        if not footer_seen:
+            self._cut(pos, size, "without footer: the recording was not closed")
+            return
+        if data[pos:pos + 8] != MAGIC:
+            self._cut(pos, size, "after the footer, without the closing magic")
+
+    def _cut(self, offset: int, size: int, where: str) -> None:
+        n = len(self._log)
+        last = f", the last at log time {_fmt_s(max(self._log))}" if n else ""
+        self.truncated = (f"{self.path} is truncated: it stops at byte {offset} of {size} {where}; "
+                          f"{n} messages before that are readable{last}")
+
+    def _record(self, opcode: int, body: bytes) -> None:
+        stream = ReadDataStream(BytesIO(body))
+        if opcode == Opcode.HEADER:
+            self.header = Header.read(stream)
+        elif opcode == Opcode.SCHEMA:
+            s = Schema.read(stream)
+            self.schemas.setdefault(s.id, s)
+        elif opcode == Opcode.CHANNEL:
+            c = Channel.read(stream)
+            self.channels.setdefault(c.id, c)
+        elif opcode == Opcode.MESSAGE:
+            self._message(Message.read(stream, len(body)))
+        elif opcode == Opcode.CHUNK:
+            for rec in breakup_chunk(Chunk.read(stream), validate_crc=True):
+                if isinstance(rec, Message):
+                    self._message(rec)
+                elif isinstance(rec, Schema):
+                    self.schemas.setdefault(rec.id, rec)
+                elif isinstance(rec, Channel):
+                    self.channels.setdefault(rec.id, rec)
+        elif opcode == Opcode.METADATA:
+            m = Metadata.read(stream)
+            self.metadata[m.name] = dict(m.metadata)  # the last record of a name wins, as in rosbag2
+        elif opcode == Opcode.FOOTER:
+            Footer.read(stream)
+
+    def _message(self, m: Message) -> None:
+        if m.channel_id not in self.channels:
+            raise ValueError(f"message on unknown channel {m.channel_id}")
+        self._chan.append(m.channel_id)
+        self._log.append(m.log_time)
+        self._pub.append(m.publish_time)
+        self._data.append(m.data)
+
+    def _build_topics(self) -> None:
+        for cid, ch in sorted(self.channels.items()):
+            schema = self.schemas.get(ch.schema_id)
+            typename = schema.name if schema else ""
+            enc = schema.encoding if schema else ""
+            info = self.topics.get(ch.topic)
+            if info is None:
+                info = self.topics[ch.topic] = TopicInfo(
+                    ch.topic, typename, ch.message_encoding, enc,
+                    offered_qos_profiles=ch.metadata.get("offered_qos_profiles", ""),
+                    type_hash=ch.metadata.get("topic_type_hash", ""))
+            elif info.typename != typename:
+                self.warnings.append(f"{self.path}: topic {ch.topic} has channels of types {info.typename} "
+                                     f"and {typename}")
+            info.channel_ids.append(cid)
+        by_chan = {cid: self.channels[cid].topic for cid in self.channels}
+        if self._log:
+            chan = np.asarray(self._chan)
+            log = np.asarray(self._log, dtype=np.int64)
+            for cid, topic in by_chan.items():
+                sel = log[chan == cid]
+                if sel.size:
+                    info = self.topics[topic]
+                    info.count += int(sel.size)
+                    lo, hi = int(sel.min()), int(sel.max())
+                    info.first_ns = lo if info.first_ns is None else min(info.first_ns, lo)
+                    info.last_ns = hi if info.last_ns is None else max(info.last_ns, hi)
+
+    # -- summary ------------------------------------------------------------------------------------
+
+    @property
+    def message_count(self) -> int:
+        return len(self._log)
+
+    @property
+    def profile(self) -> str:
+        return self.header.profile if self.header else ""
+
+    @property
+    def rosbag2_metadata(self) -> dict | None:
+        """The rosbag2 BagMetadata (serialized_metadata of the last `rosbag2` metadata record), parsed."""
+        text = self.metadata.get("rosbag2", {}).get("serialized_metadata")
+        if not text:
+            return None
+        import yaml
+
+        try:
+            return yaml.safe_load(text)
+        except yaml.YAMLError:
+            self.warnings.append(f"{self.path}: rosbag2 metadata record is not valid YAML")
+            return None
+
+    @property
+    def custom_data(self) -> dict[str, str]:
+        meta = self.rosbag2_metadata or {}
+        return dict(meta.get("custom_data") or {})
+
+    def time_range_ns(self) -> tuple[int, int] | None:
+        return (min(self._log), max(self._log)) if self._log else None
+
+    # -- checks -------------------------------------------------------------------------------------
+
+    def require(self, topics: Mapping[str, str | None] | Iterable[str], *, min_messages: int = 1) -> "BagReader":
+        """Each topic must exist, carry the given type (None: any) and hold at least `min_messages`."""
+        items = topics.items() if isinstance(topics, Mapping) else ((t, None) for t in topics)
+        for topic, typename in items:
+            info = self.topics.get(topic)
+            if info is None:
+                have = ", ".join(sorted(self.topics)) or "none"
+                raise InputError(f"{self.path} has no topic {topic} (its topics: {have})")
+            if typename is not None:
+                want = _normalize_name(typename)
+                if _normalize_name(info.typename) != want:
+                    raise InputError(f"{self.path}: topic {topic} is {info.typename or 'untyped'}, expected {want}")
+            if info.message_encoding != "cdr" or info.schema_encoding != "ros2msg":
+                raise InputError(f"{self.path}: topic {topic} is {info.message_encoding or '?'} with "
+                                 f"{info.schema_encoding or 'no'} schema, expected cdr with ros2msg")
+            if info.count < min_messages:
+                raise InputError(f"{self.path}: topic {topic} has {info.count} messages, "
+                                 f"at least {min_messages} needed")
+        return self
+
+    def check_times(self, topics: Iterable[str] | None = None, *, which: str = "log",
+                    strict: bool = False) -> "BagReader":
+        """Times must not go back within a topic (strict: must increase). `which`: log, publish or both."""
+        if which not in ("log", "publish", "both"):
+            raise ValueError(which)
+        names = list(self.topics) if topics is None else list(topics)
+        chan = np.asarray(self._chan)
+        kinds = ("log", "publish") if which == "both" else (which,)
+        for topic in names:
+            info = self.topics.get(topic)
+            if info is None:
+                raise InputError(f"{self.path} has no topic {topic}")
+            idx = np.flatnonzero(np.isin(chan, info.channel_ids)) if len(chan) else np.zeros(0, int)
+            for kind in kinds:
+                t = np.asarray(self._log if kind == "log" else self._pub, dtype=np.int64)[idx]
+                if t.size < 2:
+                    continue
+                d = np.diff(t)
+                bad = np.flatnonzero(d <= 0 if strict else d < 0)
+                if bad.size:
+                    k = int(bad[0])
+                    verb = "does not increase" if strict and d[k] == 0 else "goes back"
+                    raise InputError(
+                        f"{self.path}: topic {topic}: {kind} time {verb} at message {k + 2} of {t.size} "
+                        f"({_fmt_s(int(t[k + 1]))} after {_fmt_s(int(t[k]))})")
+        return self
+
+    # -- messages -----------------------------------------------------------------------------------
+
+    def _decoder(self, cid: int):
+        dec = self._decoders.get(cid)
+        if dec is not None:
+            return dec
+        ch = self.channels[cid]
+        schema = self.schemas.get(ch.schema_id)
+        if schema is None or ch.message_encoding != "cdr" or schema.encoding != "ros2msg":
+            raise InputError(f"{self.path}: topic {ch.topic} cannot be decoded "
+                             f"({ch.message_encoding} messages, {schema.encoding if schema else 'no'} schema)")
+        text = schema.data.decode("utf-8", "replace")
+        tname = _normalize_name(schema.name)
+        known = interfaces.typestore().fielddefs
+        if not text.strip() and tname in known:  # some writers leave the schema empty: trust the name
+            types = {tname: known[tname]}
+            self.warnings.append(f"{self.path}: topic {ch.topic} has an empty {tname} schema; "
+                                 f"decoded with drill_twin's definition")
+        else:
+            types = _parse_schema(tname, text, self.path, ch.topic)
+        ours = tname if all(known.get(n) == d for n, d in types.items()) else None
+        if ours is None and tname in known:
+            self.warnings.append(f"{self.path}: topic {ch.topic}: the bag's definition of {tname} differs from "
+                                 f"drill_twin's; decoded with the bag's own definition")
+        if ours is not None:
+            def dec(data, _n=ours):
+                return interfaces.deserialize(data, _n)
+            dec.to_dict = interfaces.to_dict
+        else:
+            from rosbags.typesys import Stores, get_typestore
+
+            store = get_typestore(Stores.EMPTY)
+            store.register(types)
+
+            def dec(data, _s=store, _n=tname):
+                return _s.deserialize_cdr(data, _n)
+            dec.to_dict = lambda msg, _s=store: _foreign_to_dict(msg, _s)
+        self._decoders[cid] = dec
+        return dec
+
+    def messages(self, topics: Iterable[str] | None = None, *, decode: bool | str = True,
+                 start_ns: int | None = None, stop_ns: int | None = None) -> Iterator[BagMessage]:
+        """Messages in log-time order (stable): decode=True rosbags objects, 'dict' plain dicts, False bytes.
+
+        Window: start_ns <= log time < stop_ns.
+        """
+        wanted = None
+        if topics is not None:
+            wanted = set()
+            for t in topics:
+                if t not in self.topics:
+                    raise InputError(f"{self.path} has no topic {t}")
+                wanted.update(self.topics[t].channel_ids)
+        log = np.asarray(self._log, dtype=np.int64)
+        order = np.argsort(log, kind="stable")
+        for i in order:
+            i = int(i)
+            cid = self._chan[i]
+            if wanted is not None and cid not in wanted:
+                continue
+            lt = self._log[i]
+            if (start_ns is not None and lt < start_ns) or (stop_ns is not None and lt >= stop_ns):
+                continue
+            ch = self.channels[cid]
+            payload: Any = self._data[i]
+            if decode:
+                dec = self._decoder(cid)
+                try:
+                    payload = dec(payload)
+                except Exception as exc:
+                    raise InputError(f"{self.path}: message {i + 1} on {ch.topic} does not decode as "
+                                     f"{self.topics[ch.topic].typename} ({type(exc).__name__}: {exc})") from None
+                if decode == "dict":
+                    payload = dec.to_dict(payload)
+            yield BagMessage(ch.topic, self.topics[ch.topic].typename, lt, self._pub[i], payload)
+
+    def series(self, topic: str, field: str = "data", *, time: str = "log") -> tuple[np.ndarray, np.ndarray]:
+        """(t_s, values) of one numeric field (dotted path, e.g. 'header.stamp.sec') of a topic, in log order.
+
+        time='log' uses receive times, 'publish' the stamps, 'header' the message's header.stamp.
+        """
+        if time not in ("log", "publish", "header"):
+            raise ValueError(time)
+        t_out: list[float] = []
+        v_out: list[float] = []
+        parts = field.split(".")
+        for m in self.messages([topic]):
+            v = m.msg
+            try:
+                for p in parts:
+                    v = getattr(v, p)
+            except AttributeError:
+                raise InputError(f"{self.path}: topic {topic} ({m.typename}) has no field {field!r}") from None
+            try:
+                v_out.append(float(v))
+            except (TypeError, ValueError):
+                raise InputError(f"{self.path}: field {field!r} of {topic} is not a number") from None
+            if time == "log":
+                t_out.append(m.log_time_ns * 1e-9)
+            elif time == "publish":
+                t_out.append(m.publish_time_ns * 1e-9)
+            else:
+                try:
+                    st = m.msg.header.stamp
+                except AttributeError:
+                    raise InputError(f"{self.path}: topic {topic} ({m.typename}) has no header") from None
+                t_out.append(st.sec + st.nanosec * 1e-9)
+        return np.asarray(t_out), np.asarray(v_out)
+
+
+def _normalize_name(typename: str) -> str:
+    parts = [p for p in typename.replace("::", "/").split("/") if p]
+    if len(parts) == 2:
+        parts = [parts[0], "msg", parts[1]]
+    return "/".join(parts)
+
+
+def _foreign_to_dict(msg: Any, store) -> Any:
+    """Plain dict of a message decoded with a bag's own typestore (constants left out)."""
+    if dataclasses.is_dataclass(msg) and not isinstance(msg, type):
+        defs = store.fielddefs.get(getattr(msg, "__msgtype__", ""))
+        names = [f[0] for f in defs[1]] if defs else [f.name for f in dataclasses.fields(msg) if f.name != "__msgtype__"]
+        return {n: _foreign_to_dict(getattr(msg, n), store) for n in names}
+    if isinstance(msg, np.ndarray):
+        return msg.tolist()
+    if isinstance(msg, (list, tuple)):
+        return [_foreign_to_dict(v, store) for v in msg]
+    if isinstance(msg, np.generic):
+        return msg.item()
+    return msg
+
+
+def _parse_schema(name: str, text: str, path: Path, topic: str) -> dict:
+    """Types (name -> rosbags field definitions) in a ros2msg schema with its `MSG:` dependencies."""
+    from rosbags.typesys import get_types_from_msg
+
+    try:
+        return get_types_from_msg(text, name)
+    except Exception as exc:
+        raise InputError(f"{path}: schema {name} of topic {topic} does not parse ({type(exc).__name__}: {exc})") \
+            from None
+
+
+def open_bag(
+    path: str | os.PathLike,
+    require: Mapping[str, str | None] | Iterable[str] | None = None,
+    *,
+    allow_truncated: bool = True,
+    check_times: bool = True,
+    strict_times: bool = False,
+) -> BagReader:
+    """Open a bag for replay: required topics with types, and times that never go back within a topic."""
+    if require is not None and not isinstance(require, Mapping):
+        require = list(require)
+    reader = BagReader(path, allow_truncated=allow_truncated)
+    if require is not None:
+        reader.require(require)
+    if check_times:
+        names = None if require is None else list(require.keys() if isinstance(require, Mapping) else require)
+        reader.check_times(names, strict=strict_times)
+    return reader
+
+
+__all__ = ["BagReader", "BagMessage", "TopicInfo", "open_bag"]

@@ -1,0 +1,228 @@
+"""`drill-twin bench ancf`: our ANCF beam against Exudyn (PyPI exudyn) in one run.
+
+Kernel cost at a given mesh (default 100 elements): elastic force and force + banded Jacobian for ours,
+Exudyn's ObjectANCFCable (no torsion) through MainSolverImplicitSecondOrder.ComputeODE2RHS and
+ComputeJacobianODE2RHS (EigenSparse). Accuracy: the cantilever (tip load), hanging pipe (buoyed weight)
+and torsion cases against their analytic values for several meshes, ours and Exudyn's cable where the
+cable can carry the case (Exudyn static solve). Writes ancf.json, ancf.md and ancf.png to --out.
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+NAME = "ancf"
+HELP = "ANCF beam vs Exudyn: kernel cost at 100 elements and error vs analytic per mesh"
+GOAL_FORCE_US, GOAL_JAC_US = 15.0, 100.0
+GOAL_FORCE_X, GOAL_JAC_X = 2.0, 10.0
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--elements", type=int, default=100, metavar="N", help="mesh for the kernel timings")
+    parser.add_argument("--repeats", type=int, default=200, metavar="N", help="calls per timing sample")
+    parser.add_argument("--meshes", default="2,4,8,16", help="comma-separated element counts for accuracy")
+
+
+def _best(fn, repeats, samples=7):
+    fn()
+    best = math.inf
+    for _ in range(samples):
+        t = time.perf_counter()
+        for _ in range(repeats):
+            fn()
+        best = min(best, (time.perf_counter() - t) / repeats)
+    return best * 1e6
+
+
+def _exu_cable(ne, length=1.0, EA=1e6, EI=1.0, rho_a=1.0, direction=(1.0, 0.0, 0.0), clamp=False):
+    import exudyn as exu
+    from exudyn.itemInterface import (MarkerNodeCoordinate, NodePointSlope1, ObjectANCFCable,
+                                      ObjectConnectorCoordinate, ObjectGround, MarkerBodyPosition)
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    d = np.asarray(direction, float)
+    le = length / ne
+    nodes = [mbs.AddNode(NodePointSlope1(referenceCoordinates=list(i * le * d) + list(d))) for i in range(ne + 1)]
+    for e in range(ne):
+        mbs.AddObject(ObjectANCFCable(nodeNumbers=[nodes[e], nodes[e + 1]], physicsLength=le,
+                                      physicsMassPerLength=rho_a, physicsBendingStiffness=EI,
+                                      physicsAxialStiffness=EA))
+    if clamp:
+        ground = mbs.AddObject(ObjectGround())
+        mg = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground))
+        del mg
+        from exudyn.itemInterface import MarkerObjectODE2Coordinates  # noqa: F401  (API presence)
+        gnode = mbs.AddNode(exu.itemInterface.NodePointGround())
+        mgc = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
+        tan = int(np.argmax(np.abs(d)))
+        for c in range(6):
+            if c == 3 + tan:
+                continue  # slope length free (axial strain at the clamp)
+            m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=c))
+            mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[mgc, m]))
+    return exu, mbs, nodes
+
+
+def exudyn_kernels(ne, repeats):
+    exu, mbs, _ = _exu_cable(ne)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.linearSolverType = exu.LinearSolverType.EigenSparse
+    solver = exu.MainSolverImplicitSecondOrder()
+    solver.InitializeSolver(mbs, ss)
+    n = mbs.systemData.ODE2Size()
+    q = np.array(mbs.systemData.GetODE2Coordinates()) + 1e-3 * np.random.default_rng(0).standard_normal(n)
+    mbs.systemData.SetODE2Coordinates(list(q))
+    return {"force_us": _best(lambda: solver.ComputeODE2RHS(mbs), repeats),
+            "force_jacobian_us": _best(lambda: (solver.ComputeODE2RHS(mbs),
+                                                solver.ComputeJacobianODE2RHS(mbs, -1.0, 0.0, 1.0, 0)),
+                                       max(10, repeats // 10)),
+            "coordinates": n, "version": exu.GetVersionString()}
+
+
+def our_kernels(ne, repeats):
+    from drill_twin.physics import ancf_assembly as asm
+    from drill_twin.verify.ancf_cases import pipe
+
+    b = pipe(np.full(ne, 1.0), direction=(1.0, 0.0, 0.0))
+    q = b.q_ref + 1e-3 * np.random.default_rng(0).standard_normal(b.n)
+    f = np.empty(b.n)
+    ab = np.empty((2 * asm.BAND + 1, b.n))
+    a = (b.L, b.EA, b.GJ, b.EIm, b.EIn, b.mode, b.t0, b.m0, b.ref, b.gs, b.gw)
+    return {"force_us": _best(lambda: asm.assemble_force(q, *a, f), repeats),
+            "force_jacobian_us": _best(lambda: asm.assemble_force_jacobian(q, *a, f, ab), repeats),
+            "coordinates": b.n, "gauss_points": int(b.gs.size)}
+
+
+def exudyn_cantilever(ne, load=1e-3):
+    """Exudyn cable cantilever, unit length, EI = 1, small tip load: tip deflection vs P L^3 / (3 EI)."""
+    exu, mbs, nodes = _exu_cable(ne, clamp=True)
+    from exudyn.itemInterface import Force, MarkerNodePosition
+
+    m = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
+    mbs.AddLoad(Force(markerNumber=m, loadVector=[0.0, 0.0, -load]))
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.staticSolver.newton.relativeTolerance = 1e-12
+    t = time.perf_counter()
+    mbs.SolveStatic(ss)
+    wall = time.perf_counter() - t
+    z = mbs.GetNodeOutput(nodes[-1], exu.OutputVariableType.Position)[2]
+    return -z, wall
+
+
+def accuracy(meshes):
+    from drill_twin.verify import ancf_cases as vc
+
+    rows = []
+    for ne in meshes:
+        for name, fn in (("cantilever", lambda: vc.cantilever(ne=ne)), ("hanging_pipe", lambda: vc.hanging_pipe(ne=ne)),
+                         ("torsion", lambda: vc.torsion(ne=ne)), ("mattiasson_2", lambda: vc.mattiasson(2.0, ne=ne))):
+            t = time.perf_counter()
+            r = fn()
+            rows.append({"case": name, "elements": ne, "code": "drill_twin", "reference": r["reference"],
+                         "result": r["ours"], "rel_error": r["rel_error"], "wall_s": time.perf_counter() - t})
+        try:
+            t = time.perf_counter()
+            z, _ = exudyn_cantilever(ne)
+            ref = 1e-3 / 3.0
+            rows.append({"case": "cantilever_unit", "elements": ne, "code": "exudyn ANCFCable", "reference": ref,
+                         "result": z, "rel_error": abs(z - ref) / ref, "wall_s": time.perf_counter() - t})
+            r = vc._unit_cantilever(ne)
+            r.add_point_force(ne, (0, 0, -1e-3))
+            t = time.perf_counter()
+            res = vc._solve(r)
+            z = -r.node_positions(res.q)[-1, 2]
+            rows.append({"case": "cantilever_unit", "elements": ne, "code": "drill_twin", "reference": ref,
+                         "result": z, "rel_error": abs(z - ref) / ref, "wall_s": time.perf_counter() - t})
+        except Exception as exc:  # peer failure is reported in the table
+            rows.append({"case": "cantilever_unit", "elements": ne, "code": "exudyn ANCFCable", "reference": None,
+                         "result": None, "rel_error": None, "wall_s": None, "error": str(exc)})
+    return rows
+
+
+def measure(ne=100, repeats=200, meshes=(2, 4, 8, 16)):
+    ours = our_kernels(ne, repeats)
+    try:
+        peer = exudyn_kernels(ne, repeats)
+    except Exception as exc:
+        peer = {"error": str(exc)}
+    r = {"elements": ne, "ours": ours, "exudyn_cable": peer, "accuracy": accuracy(meshes),
+         "machine": platform.processor() or platform.machine(), "python": platform.python_version(),
+         "goals": {"force_us": GOAL_FORCE_US, "force_jacobian_us": GOAL_JAC_US,
+                   "force_speedup": GOAL_FORCE_X, "jacobian_speedup": GOAL_JAC_X}}
+    if "force_us" in peer:
+        r["speedup"] = {"force": peer["force_us"] / ours["force_us"],
+                        "force_jacobian": peer["force_jacobian_us"] / ours["force_jacobian_us"]}
+    return r
+
+
+def markdown(r):
+    o, p = r["ours"], r["exudyn_cable"]
+    lines = [f"# ANCF beam bench ({r['elements']} elements)", "",
+             "| kernel | drill_twin (us) | exudyn ANCFCable (us) | speedup | goal |", "|---|---|---|---|---|"]
+    for k, g, gx in (("force_us", GOAL_FORCE_US, GOAL_FORCE_X), ("force_jacobian_us", GOAL_JAC_US, GOAL_JAC_X)):
+        pv = p.get(k)
+        sp = f"{pv / o[k]:.1f}x" if pv else "-"
+        lines.append(f"| {k[:-3]} | {o[k]:.1f} | {pv:.1f} | {sp} | <= {g:g} us, >= {gx:g}x |" if pv else
+                     f"| {k[:-3]} | {o[k]:.1f} | - | - | <= {g:g} us |")
+    lines += ["", "drill_twin carries torsion (7 coordinates per node); the cable has 6 and no torsion.", "",
+              "| case | elements | code | reference | result | rel. error | wall (s) |", "|---|---|---|---|---|---|---|"]
+    for a in r["accuracy"]:
+        if a["result"] is None:
+            lines.append(f"| {a['case']} | {a['elements']} | {a['code']} | - | - | - | failed: {a.get('error', '')} |")
+        else:
+            lines.append(f"| {a['case']} | {a['elements']} | {a['code']} | {a['reference']:.6g} | {a['result']:.6g} | "
+                         f"{a['rel_error']:.2e} | {a['wall_s']:.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(r, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for case in sorted({a["case"] for a in r["accuracy"]}):
+        for code in ("drill_twin", "exudyn ANCFCable"):
+            pts = [(a["elements"], a["rel_error"]) for a in r["accuracy"]
+                   if a["case"] == case and a["code"] == code and a["rel_error"]]
+            if pts:
+                x, y = zip(*pts)
+                ax[0].loglog(x, y, "o-" if code == "drill_twin" else "s--", label=f"{case} ({code})")
+    ax[0].set_xlabel("elements")
+    ax[0].set_ylabel("relative error")
+    ax[0].legend(fontsize=7)
+    names = ["force", "force + Jacobian"]
+    ours = [r["ours"]["force_us"], r["ours"]["force_jacobian_us"]]
+    peer = [r["exudyn_cable"].get("force_us", 0), r["exudyn_cable"].get("force_jacobian_us", 0)]
+    x = np.arange(2)
+    ax[1].bar(x - 0.2, ours, 0.4, label="drill_twin")
+    ax[1].bar(x + 0.2, peer, 0.4, label="exudyn ANCFCable")
+    ax[1].set_xticks(x, names)
+    ax[1].set_yscale("log")
+    ax[1].set_ylabel(f"us per call, {r['elements']} elements")
+    ax[1].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(args) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    meshes = [int(m) for m in str(args.meshes).split(",") if m]
+    r = measure(args.elements, args.repeats, meshes)
+    (out / "ancf.json").write_text(json.dumps(r, indent=2) + "\n")
+    (out / "ancf.md").write_text(markdown(r))
+    plot(r, out / "ancf.png")
+    print(markdown(r))
+    print(f"wrote {out / 'ancf.json'}, {out / 'ancf.md'}, {out / 'ancf.png'}")
+    return 0

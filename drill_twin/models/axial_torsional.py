@@ -1,0 +1,337 @@
+"""Axial-torsional string model (the twin's fast rung): lumped masses and inertias on the scene's segments
+along the well path, soft-string wall contact, hoist, top drive and bit-rock boundaries.
+
+State layout, right-hand side and Jacobian live in drill_twin.physics.axial_torsional; this class builds
+the flat arrays from a scene, gives the initial static equilibrium, and turns states into outputs.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from drill_twin.errors import ConfigError
+from drill_twin.physics import axial_torsional as K
+from drill_twin.physics.bit_rock import tob
+from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
+from drill_twin.physics.hoist import MODE_LINE
+from drill_twin.physics.top_drive import MODE_KINEMATIC, MODE_RPM, MODE_VOLTAGE
+from drill_twin.scene.model import G_ACCEL, Scene
+
+TD_MODES = {"voltage": MODE_VOLTAGE, "rpm": MODE_RPM, "kinematic": MODE_KINEMATIC}
+HOIST_MODES = {"line": MODE_LINE, "kinematic": HOIST_KINEMATIC}
+RAD_S_TO_RPM = 30.0 / np.pi
+
+OUTPUT_NAMES = (
+    "hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm", "bit_depth_m",
+    "hole_depth_m", "motor_current_a", "motor_voltage_v", "motor_torque_nm", "rop_m_h", "hook_velocity_m_s",
+)
+
+
+@dataclass
+class InitialCondition:
+    wob_n: float = 0.0  # on bottom with this WOB (0: off bottom)
+    rpm: float = 0.0  # steady rotation (0: at rest)
+    clearance_m: float = 0.5  # off-bottom gap
+
+
+def default_prm() -> np.ndarray:
+    """Scalar parameters with the scene defaults (see drill_twin/scene/twin_sections.py)."""
+    p = np.zeros(K.P_COLS)
+    p[K.P_FRIC_EPS] = 2e-3
+    p[K.P_V_STRIBECK] = 0.05
+    p[K.P_HOIST_MODE] = MODE_LINE
+    p[K.P_K_LINE] = 2e7
+    p[K.P_C_LINE] = 1e5
+    p[K.P_TAU_KIN] = 0.01
+    p[K.P_TD_MODE] = MODE_RPM
+    p[K.P_R_M] = 0.01
+    p[K.P_L_M] = 0.005
+    p[K.P_K_M] = 6.0
+    p[K.P_GEAR] = 7.2
+    p[K.P_C_ROTOR] = 50.0
+    p[K.P_KP] = 30.0
+    p[K.P_KI] = 60.0
+    p[K.P_K_C] = 5e8
+    p[K.P_EPS_C] = 2e-5
+    p[K.P_N_LOBES] = 3
+    p[K.P_R_BIT] = 0.108
+    p[K.P_MU_D] = 0.05
+    p[K.P_W_REF] = 1.0
+    p[K.P_A1] = 9.5
+    p[K.P_A2] = 2.2
+    p[K.P_K_ROP] = 0.0
+    p[K.P_W_EPS] = 0.05
+    p[K.P_BIT_ON] = 1.0
+    return p
+
+
+class AxialTorsionalModel:
+    """Lumped axial-torsional string: nodes from the surface (0) to the bit (n), elements between them."""
+
+    fidelity = "axial_torsional"
+
+    def __init__(self, nodes: np.ndarray, elems: np.ndarray, prm: np.ndarray, node_md_m: np.ndarray,
+                 hole_depth_m: float | None = None, initial: InitialCondition | None = None):
+        self.nodes = np.ascontiguousarray(nodes, dtype=float)
+        self.elems = np.ascontiguousarray(elems, dtype=float)
+        self.prm = np.ascontiguousarray(prm, dtype=float)
+        self.node_md_m = np.asarray(node_md_m, dtype=float)
+        self.n_el = self.elems.shape[0]
+        if self.n_el < 1 or self.nodes.shape != (self.n_el + 1, K.N_COLS):
+            raise ConfigError("model", "need at least one element and one node more than elements")
+        self.neq = K.n_states(self.n_el)
+        self.lband = K.LBAND
+        self.uband = K.UBAND
+        self.bit = K.TOP + K.NODE * self.n_el
+        self.initial = initial or InitialCondition()
+        self.hole_depth0_m = float(self.node_md_m[-1] if hole_depth_m is None else hole_depth_m)
+        self.inp = np.zeros(4 * K.IN_COUNT)
+        self.diag = np.zeros(K.D_COLS)
+        self._jdiag = np.zeros(K.D_COLS)
+        self._ywork = np.empty(self.neq)
+        self._fwork = np.empty(self.neq)
+        self.ytyp = np.ones(self.neq)
+        self.z_hook_m = 0.0
+
+    # -- layout -------------------------------------------------------------------------------------
+    def idx_v(self, i):
+        return K.TOP + K.NODE * np.asarray(i)
+
+    def idx_w(self, i):
+        return K.TOP + K.NODE * np.asarray(i) + 1
+
+    @property
+    def idx_gap(self) -> int:
+        return self.bit + 4
+
+    def atol_vector(self, atol: float) -> np.ndarray:
+        a = np.full(self.neq, atol)
+        a[self.idx_gap] = atol * 0.1
+        return a
+
+    # -- inputs ------------------------------------------------------------------------------------
+    def set_input(self, k: int, value: float, t0: float = 0.0, ramp_s: float = 0.0):
+        """Input k (K.IN_*) goes to `value`: a step at t0, or a linear ramp over ramp_s from the current value."""
+        cur = self.input_at(k, t0)
+        self.inp[4 * k: 4 * k + 4] = (cur, value, t0, t0 + ramp_s)
+
+    def input_at(self, k: int, t: float) -> float:
+        return float(K.input_value(self.inp, k, t)[0])
+
+    # -- equations ----------------------------------------------------------------------------------
+    def rhs(self, t, y, yd):
+        K.rhs(t, y, yd, self.nodes, self.elems, self.prm, self.inp, self.diag)
+
+    def jac(self, t, y, f, jac):
+        K.band_jacobian_fd(t, y, f, jac, self.nodes, self.elems, self.prm, self.inp, self._jdiag, self.ytyp,
+                           self.lband, self.uband, self._ywork, self._fwork)
+
+    def jacobian_dense(self, t, y) -> np.ndarray:
+        f = np.empty(self.neq)
+        self.rhs(t, y, f)
+        jac = np.zeros((self.neq, self.neq))
+        self.jac(t, y, f, jac)
+        return jac
+
+    # -- initial state ------------------------------------------------------------------------------
+    def initial_state(self, ic: InitialCondition | None = None) -> np.ndarray:
+        """Static equilibrium of the hanging string (discrete, so it is exact for this model): element
+        tension from the node weights below minus the WOB; with rpm > 0 the steady rotation, element twist
+        from the wall-friction, mud-damping and bit torques below, and the motor current that holds it."""
+        ic = ic or self.initial
+        nd, el, p = self.nodes, self.elems, self.prm
+        y = np.zeros(self.neq)
+        n = self.n_el
+        w = ic.rpm / RAD_S_TO_RPM
+        wob = ic.wob_n
+        weights_below = np.cumsum(nd[::-1, K.N_W])[::-1]  # sum_{j >= i} W_j
+        force = weights_below[1:] - wob  # element e carries nodes e+1..n
+        ft = np.array([K.wall_friction(0.0, w, nd[i, K.N_FN], nd[i, K.N_R], nd[i, K.N_MUK], nd[i, K.N_MUS],
+                                       p[K.P_FRIC_EPS], p[K.P_V_STRIBECK])[1] for i in range(n + 1)])
+        node_tq = ft + nd[:, K.N_CT] * w
+        tq_bit = 0.0
+        if wob > 0 and p[K.P_BIT_ON]:
+            tq_bit = float(tob(wob, w, p[K.P_R_BIT], p[K.P_MU_D], p[K.P_W_REF], p[K.P_A1], p[K.P_A2]))
+        torque = np.cumsum(node_tq[::-1])[::-1][1:] + tq_bit  # drilling-sense torque in element e
+        base = K.TOP + K.NODE * np.arange(n)
+        y[base + 2] = force / el[:, K.E_KA]
+        y[base + 3] = -torque / el[:, K.E_KT]
+        y[K.TOP + K.NODE * np.arange(n + 1) + 1] = w
+        hook = weights_below[0] - wob
+        y[2] = hook / p[K.P_K_LINE] if p[K.P_K_LINE] > 0 else 0.0
+        quill = torque[0] + node_tq[0] + p[K.P_C_ROTOR] * w
+        km, gear = p[K.P_K_M], p[K.P_GEAR]
+        current = quill / (gear * km) if km > 0 else 0.0
+        y[0] = current
+        if p[K.P_KI] > 0:
+            y[1] = p[K.P_R_M] * current / p[K.P_KI]
+        self.steady_voltage_v = p[K.P_R_M] * current + km * gear * w
+        y[self.bit + 2] = 1.0  # (c, s) at phi = 0
+        y[self.bit + 3] = 0.0
+        if wob > 0:
+            eps, kc = p[K.P_EPS_C], p[K.P_K_C]
+            x = wob / (kc * eps)
+            pen = eps * (x if x > 30 else np.log(np.expm1(x)))
+            y[self.idx_gap] = pen + p[K.P_S0]
+        else:
+            y[self.idx_gap] = -ic.clearance_m
+        self.hole_depth0_m = float(self.node_md_m[-1] - y[self.idx_gap])
+        for k, val in ((K.IN_V_HOOK, 0.0), (K.IN_VOLT, self.steady_voltage_v), (K.IN_W_SET, w), (K.IN_W_SURF, w)):
+            self.inp[4 * k: 4 * k + 4] = (val, val, 0.0, 0.0)
+        self.z_hook_m = 0.0
+        return y
+
+    # -- outputs ------------------------------------------------------------------------------------
+    def outputs(self, t: float, y: np.ndarray) -> dict:
+        yd = self._fwork
+        K.rhs(t, y, yd, self.nodes, self.elems, self.prm, self.inp, self.diag)
+        d = self.diag
+        drilled = y[self.bit + 5]
+        return {
+            "hookload_n": float(d[K.D_HOOKLOAD]),
+            "surface_torque_nm": float(d[K.D_SURF_TORQUE]),
+            "top_drive_rpm": float(y[K.TOP + 1] * RAD_S_TO_RPM),
+            "bit_rpm": float(y[self.bit + 1] * RAD_S_TO_RPM),
+            "wob_n": float(d[K.D_WOB]),
+            "bit_torque_nm": float(d[K.D_TOB]),
+            "bit_depth_m": float(self.hole_depth0_m + drilled + y[self.idx_gap]),
+            "hole_depth_m": float(self.hole_depth0_m + drilled),
+            "motor_current_a": float(y[0]),
+            "motor_voltage_v": float(d[K.D_VOLT]),
+            "motor_torque_nm": float(d[K.D_MOTOR_TORQUE]),
+            "rop_m_h": float(d[K.D_ROP] * 3600.0),
+            "hook_velocity_m_s": float(d[K.D_V_HOOK]),
+        }
+
+    def profiles(self, y: np.ndarray) -> dict:
+        """Axial force (tension +) and torque along MD at element mid-points."""
+        force, torque = K.element_loads(y, self.elems)
+        md = 0.5 * (self.node_md_m[:-1] + self.node_md_m[1:])
+        return {"md_m": md, "axial_force_n": force, "torque_nm": torque}
+
+    def energy(self, y: np.ndarray) -> float:
+        return float(K.energy(y, self.nodes, self.elems, self.prm, self.z_hook_m))
+
+    def first_torsional_period_s(self) -> float:
+        """First torsional period of the string clamped at the top with its BHA (Rayleigh quotient on the
+        lumped model's static twist shape under a bit torque): what the indicators' window must cover."""
+        kt = self.elems[:, K.E_KT]
+        jn = self.nodes[:, K.N_J].copy()
+        jn[0] = 0.0
+        # static twist under a unit torque at the bit: phi_i = sum_{e<i} 1/kt_e
+        phi = np.concatenate([[0.0], np.cumsum(1.0 / kt)])
+        # Rayleigh: w^2 = strain energy / kinetic (unit torque -> work = phi_n)
+        w2 = phi[-1] / float(np.sum(jn * phi**2))
+        return 2 * np.pi / np.sqrt(w2)
+
+    def torsional_wave_time_s(self) -> float:
+        """Time a torsional wave takes from the top to the bit, sum of L sqrt(rho J / GJ)."""
+        j_el = 0.5 * (self.nodes[:-1, K.N_J] + self.nodes[1:, K.N_J])
+        j_el[0] = 0.5 * (self.nodes[1, K.N_J]) + 0.5 * (self.nodes[0, K.N_J] - self.prm[K.P_J_TD])
+        return float(np.sum(np.sqrt(j_el / self.elems[:, K.E_KT])))
+
+    def torsional_stiffness_nm_rad(self) -> float:
+        return 1.0 / float(np.sum(1.0 / self.elems[:, K.E_KT]))
+
+    # -- from a scene ------------------------------------------------------------------------------
+    @classmethod
+    def from_scene(cls, scene: Scene, segment_m: float | None = None, bha_segment_m: float | None = None):
+        from drill_twin.models.soft_string import SoftStringModel
+        from drill_twin.string import discretise
+        from drill_twin.well import WellPath
+
+        for sec in ("rig", "bit_rock", "model"):
+            if sec not in scene.sections:
+                raise ConfigError(sec, "section missing from the scene format")
+        rig, br, mod = scene.section("rig"), scene.section("bit_rock"), scene.section("model")
+        op = scene.operation
+        seg_len = segment_m or mod.segment_length_m
+        bha_len = bha_segment_m or min(mod.bha_segment_length_m, seg_len)
+        segs = discretise(scene, seg_len, bha_len)
+        path = WellPath.from_spec(scene.well)
+        on_bottom = mod.initial_state == "on_bottom"
+        if on_bottom and op.bit_depth_m < scene.well.total_md_m - 1e-6:
+            raise ConfigError("model.initial_state", f"on_bottom needs the bit at the hole bottom "
+                              f"({scene.well.total_md_m:g} m), operation.bit_depth is {op.bit_depth_m:g} m")
+        ss = SoftStringModel(scene, path=path, segments=segs)
+        td = ss.run("drilling" if on_bottom else "rotating")
+        length = segs.length_m
+        cos_inc = np.cos(ss.inc_mid_rad)
+        n = len(segs)
+
+        def lump(per_seg):
+            out = np.zeros(n + 1)
+            out[:-1] += 0.5 * per_seg
+            out[1:] += 0.5 * per_seg
+            return out
+
+        nodes = np.zeros((n + 1, K.N_COLS))
+        nodes[:, K.N_M] = lump(segs.linear_mass_kg_m * length)
+        nodes[:, K.N_J] = lump(segs.polar_inertia_kg_m * length)
+        nodes[:, K.N_W] = lump(segs.buoyed_weight_n_m * length * cos_inc)
+        fn_seg = td.normal_n_m * length
+        fn = lump(fn_seg)
+        nodes[:, K.N_FN] = fn
+        safe = np.where(fn > 0, fn, 1.0)
+        nodes[:, K.N_R] = np.where(fn > 0, lump(fn_seg * segs.contact_radius_m) / safe, lump(segs.contact_radius_m))
+        nodes[:, K.N_MUK] = np.where(fn > 0, lump(fn_seg * segs.friction) / safe, lump(segs.friction))
+        nodes[:, K.N_MUS] = np.where(fn > 0, lump(fn_seg * segs.static_friction) / safe, lump(segs.static_friction))
+        nodes[:, K.N_CA] = lump(mod.axial_damping_n_s_m_m * length)
+        nodes[:, K.N_CT] = lump(mod.torsional_damping_nm_s_rad_m * length)
+        m_block = op.block_weight_n / G_ACCEL
+        j_td = rig.quill_inertia_kg_m2 + rig.gear_ratio**2 * rig.rotor_inertia_kg_m2
+        nodes[0, K.N_M] += m_block
+        nodes[0, K.N_W] += op.block_weight_n
+        nodes[0, K.N_J] += j_td
+        elems = np.zeros((n, K.E_COLS))
+        elems[:, K.E_KA] = segs.ea_n / length
+        elems[:, K.E_KT] = segs.gj_nm2 / length
+        elems[:, K.E_CA] = mod.structural_damping_s * elems[:, K.E_KA]
+        elems[:, K.E_CT] = mod.structural_damping_s * elems[:, K.E_KT]
+        elems[:, K.E_L] = length
+
+        p = default_prm()
+        p[K.P_FRIC_EPS] = mod.friction_regularisation_m_s
+        p[K.P_V_STRIBECK] = mod.stribeck_velocity_m_s
+        p[K.P_HOIST_MODE] = HOIST_MODES[rig.hoist_mode]
+        p[K.P_K_LINE] = rig.drill_line_stiffness_n_m
+        p[K.P_C_LINE] = rig.drill_line_damping_n_s_m
+        p[K.P_TAU_KIN] = rig.tracking_time_s
+        p[K.P_TD_MODE] = TD_MODES[rig.top_drive_mode]
+        p[K.P_R_M] = rig.motor_resistance_ohm
+        p[K.P_L_M] = rig.motor_inductance_h
+        p[K.P_K_M] = rig.motor_constant_nm_a
+        p[K.P_GEAR] = rig.gear_ratio
+        p[K.P_C_ROTOR] = rig.rotor_damping_nm_s_rad
+        p[K.P_KP] = rig.speed_kp_v_s_rad
+        p[K.P_KI] = rig.speed_ki_v_rad
+        p[K.P_K_C] = br.contact_stiffness_n_m
+        p[K.P_C_C] = br.contact_damping_n_s_m
+        p[K.P_EPS_C] = br.contact_smoothing_m
+        p[K.P_S0] = br.lobe_amplitude_m
+        p[K.P_N_LOBES] = br.lobes
+        p[K.P_R_BIT] = br.bit_radius_m or scene.string[0].od_m / 2.0
+        p[K.P_MU_D] = br.mu_d
+        p[K.P_W_REF] = br.velocity_scale_rad_s
+        p[K.P_A1] = br.a1
+        p[K.P_A2] = br.a2
+        p[K.P_K_ROP] = br.rop_coefficient_m_n if br.rop_law == "depth_of_cut" else 0.0
+        p[K.P_WOB0] = br.wob_threshold_n
+        p[K.P_M_BLOCK] = m_block
+        p[K.P_W_BLOCK] = op.block_weight_n
+        p[K.P_J_TD] = j_td
+
+        clearance = scene.well.total_md_m - op.bit_depth_m
+        if clearance < 1e-6:
+            clearance = mod.off_bottom_clearance_m
+        ic = InitialCondition(
+            wob_n=op.wob_n if on_bottom else 0.0,
+            rpm=op.rotary_speed_rad_s * RAD_S_TO_RPM if mod.initial_rotation else 0.0,
+            clearance_m=clearance,
+        )
+        model = cls(nodes, elems, p, segs.nodes_md_m, initial=ic)
+        model.scene = scene
+        model.segments = segs
+        model.soft_string = td
+        return model

@@ -1,0 +1,137 @@
+"""Assembly of a chain of ANCF elements (element e joins nodes e and e+1), coordinates node by node,
+7 per node, so every system matrix is banded with KL = KU = 13.
+
+Band storage is LAPACK's general form used by scipy.linalg.solve_banded: ab[BAND + i - j, j] = A[i, j],
+shape (2 BAND + 1, n). Numba kernels over flat arrays, scratch allocated once per call.
+"""
+import numpy as np
+from numba import njit
+
+from drill_twin.physics.ancf_element import (
+    NDOF_NODE,
+    element_force_core,
+    element_force_jacobian_core,
+    element_line_load,
+    element_mass,
+    element_strains,
+)
+
+BAND = 2 * NDOF_NODE - 1  # 13: half bandwidth of a chain of 14-coordinate elements
+
+
+@njit(cache=True)
+def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
+    """Global elastic force dU/dq into f (overwritten). Per-element arrays L, EA, GJ, EIm, EIn, mode (int),
+    ref (ne, ng, 4) reference strains; t0, m0 the string's frame reference tangent and director."""
+    ne = L.shape[0]
+    N = np.empty(4)
+    dN = np.empty(4)
+    ddN = np.empty(4)
+    x = np.empty(8)
+    gr = np.empty(8)
+    H = np.empty((8, 8))
+    for i in range(f.shape[0]):
+        f[i] = 0.0
+    for e in range(ne):
+        o = NDOF_NODE * e
+        element_force_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
+                           gs, gw, f, N, dN, ddN, x, gr, H)
+
+
+@njit(cache=True)
+def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f, ab):
+    """Global elastic force into f and its exact Jacobian into the band ab (2 BAND + 1, n), overwritten."""
+    ne = L.shape[0]
+    fe = np.empty(14)
+    Ke = np.empty((14, 14))
+    N = np.empty(4)
+    dN = np.empty(4)
+    ddN = np.empty(4)
+    x = np.empty(8)
+    gr = np.empty(8)
+    H = np.zeros((8, 8))
+    Bt = np.empty((14, 2))
+    Bi = np.empty((14, 2), dtype=np.int64)
+    for i in range(f.shape[0]):
+        f[i] = 0.0
+    for r in range(ab.shape[0]):
+        for c in range(ab.shape[1]):
+            ab[r, c] = 0.0
+    for e in range(ne):
+        o = NDOF_NODE * e
+        element_force_jacobian_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
+                                    gs, gw, fe, Ke, N, dN, ddN, x, gr, H, Bt, Bi)
+        for p in range(14):
+            f[o + p] += fe[p]
+            for qq in range(14):
+                ab[13 + p - qq, o + qq] += Ke[p, qq]
+
+
+@njit(cache=True)
+def assemble_mass_band(L, rho_a, rho_j, rho_i, added_a, t_lat, gs, gw, n, ab):
+    """Constant global mass matrix in band form into ab (2 BAND + 1, n), overwritten. t_lat (ne, 3)."""
+    Me = np.empty((14, 14))
+    for r in range(ab.shape[0]):
+        for c in range(ab.shape[1]):
+            ab[r, c] = 0.0
+    for e in range(L.shape[0]):
+        o = NDOF_NODE * e
+        element_mass(L[e], rho_a[e], rho_j[e], rho_i[e], added_a[e], t_lat[e], gs, gw, Me)
+        for p in range(14):
+            for qq in range(14):
+                ab[13 + p - qq, o + qq] += Me[p, qq]
+
+
+@njit(cache=True)
+def assemble_line_load(L, wvec, gs, gw, Q):
+    """Consistent global generalised force of per-element distributed loads wvec (ne, 3) N/m into Q."""
+    Qe = np.empty(14)
+    for i in range(Q.shape[0]):
+        Q[i] = 0.0
+    for e in range(L.shape[0]):
+        o = NDOF_NODE * e
+        element_line_load(L[e], wvec[e], gs, gw, Qe)
+        for p in range(14):
+            Q[o + p] += Qe[p]
+
+
+@njit(cache=True)
+def reference_strains(q_ref, L, t0, m0, gs, ref):
+    """Strains of the stress-free configuration q_ref at every Gauss point into ref (ne, ng, 4)."""
+    for e in range(L.shape[0]):
+        o = NDOF_NODE * e
+        element_strains(q_ref[o:o + 14], L[e], t0, m0, gs, ref[e])
+
+
+@njit(cache=True)
+def band_matvec(ab, x, y):
+    """y = A x for A in band form (KL = KU = BAND)."""
+    n = x.shape[0]
+    for i in range(n):
+        y[i] = 0.0
+    for j in range(n):
+        xj = x[j]
+        lo = max(0, j - 13)
+        hi = min(n, j + 14)
+        for i in range(lo, hi):
+            y[i] += ab[13 + i - j, j] * xj
+
+
+def band_to_dense(ab):
+    """Dense copy of a band-form matrix (tests, eigen-analysis of small models)."""
+    n = ab.shape[1]
+    A = np.zeros((n, n))
+    for j in range(n):
+        for i in range(max(0, j - BAND), min(n, j + BAND + 1)):
+            A[i, j] = ab[BAND + i - j, j]
+    return A
+
+
+def dense_to_band(A):
+    """Band form of a dense matrix whose entries outside the band are zero."""
+    n = A.shape[0]
+    ab = np.zeros((2 * BAND + 1, n))
+    for j in range(n):
+        for i in range(max(0, j - BAND), min(n, j + BAND + 1)):
+            ab[BAND + i - j, j] = A[i, j]
+    return ab

@@ -1,0 +1,104 @@
+"""Scene sections of the dynamic models and the twin: rig (hoist, top drive), bit_rock, model, solver.
+
+Registered in `drill_twin.scene.model.EXTRA_SECTIONS`; each is a declarative field table (SI inside).
+Motor values are illustrative of a ~1000 hp DC top drive (orders as in Yigit & Christoforou 2006).
+"""
+from __future__ import annotations
+
+from drill_twin.scene.schema import Field
+
+TOP_DRIVE_MODES = ("rpm", "voltage", "kinematic")
+HOIST_MODES = ("line", "kinematic")
+FIDELITIES = ("soft_string", "axial_torsional", "ancf")
+ROP_LAWS = ("none", "depth_of_cut")
+INITIAL_STATES = ("off_bottom", "on_bottom")
+METHODS = ("cvode", "ida")
+JACOBIANS = ("numba_fd", "sundials_dq")
+
+RIG_FIELDS = [
+    Field("hoist_mode", kind=str, default="line", check=("choice", HOIST_MODES),
+          doc="line: hook velocity through drill-line stiffness; kinematic: top velocity imposed"),
+    Field("drill_line_stiffness", "N/m", default=2.0e7, check="positive", attr="drill_line_stiffness_n_m",
+          doc="drill line and derrick in series, at the hook"),
+    Field("drill_line_damping", "N*s/m", default=1.0e5, check="nonneg", attr="drill_line_damping_n_s_m"),
+    Field("top_drive_mode", kind=str, default="rpm", check=("choice", TOP_DRIVE_MODES),
+          doc="rpm: PI speed controller; voltage: motor voltage input; kinematic: surface RPM imposed"),
+    Field("motor_resistance", "ohm", default=0.01, check="positive", attr="motor_resistance_ohm"),
+    Field("motor_inductance", "H", default=0.005, check="positive", attr="motor_inductance_h"),
+    Field("motor_constant", "N*m/A", default=6.0, check="positive", attr="motor_constant_nm_a",
+          doc="torque per current = back-EMF per motor speed (V s/rad)"),
+    Field("gear_ratio", "dimensionless", default=7.2, check="positive", attr="gear_ratio"),
+    Field("rotor_inertia", "kg*m^2", default=23.0, check="nonneg", attr="rotor_inertia_kg_m2",
+          doc="motor rotor J_m (enters as n^2 J_m at the quill)"),
+    Field("quill_inertia", "kg*m^2", default=500.0, check="nonneg", attr="quill_inertia_kg_m2",
+          doc="gearbox output, quill and saver sub, J_r1"),
+    Field("rotor_damping", "N*m*s/rad", default=50.0, check="nonneg", attr="rotor_damping_nm_s_rad"),
+    Field("speed_kp", "V*s/rad", default=30.0, check="nonneg", attr="speed_kp_v_s_rad",
+          doc="PI speed controller, voltage per quill speed error"),
+    Field("speed_ki", "V/rad", default=60.0, check="nonneg", attr="speed_ki_v_rad"),
+    Field("tracking_time", "s", default=0.01, check="positive", attr="tracking_time_s",
+          doc="time constant with which kinematic boundaries follow their setpoint"),
+]
+
+BIT_ROCK_FIELDS = [
+    Field("contact_stiffness", "N/m", default=5.0e8, check="positive", attr="contact_stiffness_n_m",
+          doc="k_c of eq. 18"),
+    Field("contact_damping", "N*s/m", default=0.0, check="nonneg", attr="contact_damping_n_s_m"),
+    Field("contact_smoothing", "m", default=2.0e-5, check="positive", attr="contact_smoothing_m",
+          doc="width of the smooth contact onset (softplus)"),
+    Field("lobes", kind=int, default=3, check="nonneg", doc="bottom-hole lobes per revolution (3: roller cone)"),
+    Field("lobe_amplitude", "m", default=0.0, check="nonneg", attr="lobe_amplitude_m", doc="s0 of eq. 18"),
+    Field("bit_radius", "m", default=None, check="positive", attr="bit_radius_m", doc="default: bit OD / 2"),
+    Field("mu_d", "dimensionless", default=0.05, check="nonneg", attr="mu_d", doc="eq. 19"),
+    Field("a1", "dimensionless", default=9.5, check="nonneg", attr="a1"),
+    Field("a2", "dimensionless", default=2.2, check="nonneg", attr="a2"),
+    Field("velocity_scale", "rad/s", default=1.0, check="positive", attr="velocity_scale_rad_s",
+          doc="unit of w in eq. 19 (the paper: 1 rad/s)"),
+    Field("rop_law", kind=str, default="depth_of_cut", check=("choice", ROP_LAWS)),
+    Field("rop_coefficient", "m/N", default=5.0e-8, check="nonneg", attr="rop_coefficient_m_n",
+          doc="depth of cut per revolution per newton of WOB above the threshold"),
+    Field("wob_threshold", "N", default=0.0, check="nonneg", attr="wob_threshold_n"),
+]
+
+MODEL_FIELDS = [
+    Field("fidelity", kind=str, default="axial_torsional", check=("choice", FIDELITIES)),
+    Field("segment_length", "m", default=10.0, check="positive", attr="segment_length_m",
+          doc="pipe segments (a component's segment_length overrides)"),
+    Field("bha_segment_length", "m", default=5.0, check="positive", attr="bha_segment_length_m"),
+    Field("torsional_damping", "N*m*s/rad/m", default=0.03, check="nonneg", attr="torsional_damping_nm_s_rad_m",
+          doc="viscous torque of the mud per metre of string"),
+    Field("axial_damping", "N*s/m/m", default=5.0, check="nonneg", attr="axial_damping_n_s_m_m"),
+    Field("structural_damping", "s", default=2.0e-3, check="nonneg", attr="structural_damping_s",
+          doc="Kelvin-Voigt (stiffness-proportional) damping: element damper = this x element stiffness; "
+              "mode k gets zeta = this x w_k / 2, so high modes are damped and the first ones barely"),
+    Field("friction_regularisation", "m/s", default=2.0e-3, check="positive", attr="friction_regularisation_m_s"),
+    Field("stribeck_velocity", "m/s", default=0.05, check="positive", attr="stribeck_velocity_m_s"),
+    Field("initial_state", kind=str, default="off_bottom", check=("choice", INITIAL_STATES),
+          doc="on_bottom: static equilibrium with operation.wob at the bit"),
+    Field("off_bottom_clearance", "m", default=0.5, check="nonneg", attr="off_bottom_clearance_m"),
+    Field("initial_rotation", kind=bool, default=False,
+          doc="start in steady rotation at operation.rpm (else at rest)"),
+]
+
+SOLVER_FIELDS = [
+    Field("method", kind=str, default="cvode", check=("choice", METHODS)),
+    Field("rtol", "dimensionless", default=1e-4, check=("range", 1e-12, 1e-1), attr="rtol"),
+    Field("atol", "dimensionless", default=1e-6, check="positive", attr="atol",
+          doc="absolute tolerance in SI units of each unknown (gap: x 1e-2)"),
+    Field("frame", "s", default=0.01, check="positive", attr="frame_s", doc="output frame of advance()"),
+    Field("max_step", "s", default=0.0, check="nonneg", attr="max_step_s", doc="0: unbounded"),
+    Field("jacobian", kind=str, default="numba_fd", check=("choice", JACOBIANS)),
+    Field("exact_frames", kind=bool, default=False, doc="stop exactly at every frame (tstop)"),
+    Field("setpoint_ramp", "s", default=0.0, check="nonneg", attr="setpoint_ramp_s",
+          doc="0: setpoint changes are steps (re-initialise); >0: linear ramps, no re-initialisation"),
+]
+
+SETPOINT_FIELDS = [
+    Field("hook_velocity", "m/s", default=0.0, attr="hook_velocity_m_s", doc="+ down; e.g. the expected ROP"),
+    Field("rpm", "rad/s", default=None, plain_unit="rpm", check="nonneg", attr="rpm_rad_s",
+          doc="speed setpoint (rpm mode) and surface RPM (kinematic mode); default operation.rpm"),
+    Field("motor_voltage", "V", default=None, attr="motor_voltage_v",
+          doc="voltage mode; default the steady voltage of the initial state"),
+]
+
+TWIN_SECTIONS = {"setpoints": SETPOINT_FIELDS, "rig": RIG_FIELDS, "bit_rock": BIT_ROCK_FIELDS, "model": MODEL_FIELDS, "solver": SOLVER_FIELDS}

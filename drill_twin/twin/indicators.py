@@ -1,0 +1,116 @@
+"""Stick-slip indicators over a sliding window: severity (max - min) / (2 mean) of bit RPM, stick fraction,
+dominant period, bit-bounce fraction, a state, and the severity estimated from surface torque alone."""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+STATES = ("none", "mild", "severe", "full_stick")
+
+
+@dataclass
+class StickSlipIndicators:
+    severity: float  # (max - min) / (2 mean) of bit RPM in the window
+    stick_fraction: float  # share of the window with the bit at rest
+    period_s: float  # dominant oscillation period of bit RPM (nan: none found)
+    bit_bounce_fraction: float  # share of the window off the rock while drilling
+    state: str  # none, mild, severe, full_stick
+    severity_from_torque: float  # estimate from surface torque and top-drive RPM only
+    period_from_torque_s: float
+    window_s: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def classify(severity: float, stick_fraction: float) -> str:
+    """none < 0.2 <= mild < 0.6 <= severe; full stick once the bit rests >= 1 % of the window."""
+    if stick_fraction >= 0.01:
+        return "full_stick"
+    if not np.isfinite(severity) or severity < 0.2:
+        return "none"
+    return "mild" if severity < 0.6 else "severe"
+
+
+def dominant_period(t: np.ndarray, x: np.ndarray, min_amplitude: float) -> float:
+    """Mean spacing of successive upward (and, separately, downward) crossings of the window mean, with
+    hysteresis of half the amplitude threshold so noise does not count; nan without two of a kind."""
+    if x.size < 4:
+        return float("nan")
+    xm = x - x.mean()
+    h = 0.5 * min_amplitude
+    diffs = []
+    for sign in (1.0, -1.0):
+        z = sign * xm
+        crossings = []
+        armed = False
+        for k in range(1, z.size):
+            if z[k] < -h:
+                armed = True
+            elif armed and z[k] >= 0.0 and z[k - 1] < 0.0:
+                frac = -z[k - 1] / (z[k] - z[k - 1])  # linear interpolation of the crossing time
+                crossings.append(t[k - 1] + frac * (t[k] - t[k - 1]))
+                armed = False
+        diffs.extend(np.diff(crossings).tolist())
+    if not diffs:
+        return float("nan")
+    return float(np.mean(diffs))
+
+
+class StickSlipMonitor:
+    """Keeps the last `window_s` of bit RPM, surface torque, top-drive RPM and WOB; `indicators()`
+    evaluates them. For the surface-only estimate the string is taken as a torsion spring of stiffness
+    k = torsional_stiffness_nm_rad (top to bit): T = k (phi_top - phi_bit), so the bit speed seen from the
+    surface is w_bit ~ w_top - (dT/dt) / k, and its severity is computed like the measured one."""
+
+    def __init__(self, window_s: float, torsional_stiffness_nm_rad: float, stick_rpm: float = 1.0,
+                 bounce_wob_n: float = 100.0, drilling_wob_n: float = 1000.0, smoothing_s: float = 0.0):
+        self.smoothing_s = smoothing_s
+        self.window_s = float(window_s)
+        self.k_t = float(torsional_stiffness_nm_rad)
+        self.stick_rpm = stick_rpm
+        self.bounce_wob_n = bounce_wob_n
+        self.drilling_wob_n = drilling_wob_n
+        self._buf = deque()
+
+    def update(self, t: float, bit_rpm: float, surface_torque_nm: float, top_rpm: float, wob_n: float):
+        self._buf.append((t, bit_rpm, surface_torque_nm, top_rpm, wob_n))
+        while self._buf and self._buf[0][0] < t - self.window_s:
+            self._buf.popleft()
+
+    def reset(self):
+        self._buf.clear()
+
+    def _severity_from_torque(self, t, tq, top_rpm) -> float:
+        if t.size < 4 or self.k_t <= 0 or t[-1] <= t[0]:
+            return float("nan")
+        w_est = top_rpm * np.pi / 30.0 - np.gradient(tq, t) / self.k_t
+        dt = (t[-1] - t[0]) / (t.size - 1)
+        n_avg = int(round(self.smoothing_s / dt))
+        if 1 < n_avg < t.size // 2:  # torsional waves ride on the twist: average them out
+            w_est = np.convolve(w_est, np.ones(n_avg) / n_avg, mode="valid")
+        mean = w_est.mean()
+        if mean <= 1e-9:
+            return float("nan")
+        w_est = np.maximum(w_est, 0.0)  # the bit does not back-spin for long: stick is at rest
+        return float((w_est.max() - w_est.min()) / (2 * mean))
+
+    def indicators(self) -> StickSlipIndicators:
+        nan = float("nan")
+        if len(self._buf) < 4:
+            return StickSlipIndicators(nan, nan, nan, nan, "none", nan, nan, self.window_s)
+        a = np.array(self._buf)
+        t, rpm, tq, top, wob = a.T
+        mean = rpm.mean()
+        swing = rpm.max() - rpm.min()
+        severity = swing / (2 * mean) if mean > 1e-9 else float("inf") if swing > 0 else 0.0
+        stick = float(np.mean(np.abs(rpm) < self.stick_rpm))
+        period = dominant_period(t, rpm, max(0.05 * abs(mean), 0.5))
+        drilling = wob.mean() > self.drilling_wob_n
+        bounce = float(np.mean(wob < self.bounce_wob_n)) if drilling else 0.0
+        period_t = dominant_period(t, tq, max(0.05 * abs(tq.mean()), 1.0))
+        sev_t = self._severity_from_torque(t, tq, top)
+        return StickSlipIndicators(float(severity), stick, period, bounce, classify(severity, stick),
+                                   float(sev_t), period_t, self.window_s)

@@ -1,0 +1,152 @@
+"""The twin end to end: soft-string agreement off bottom, stick-slip where it belongs, incremental
+stepping, snapshot/restore, bit bounce, a stall, and the indicators on signals with known answers."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from drill_twin.models.soft_string import SoftStringModel
+from drill_twin.scene import scene_from_dict
+from drill_twin.twin import Twin
+from drill_twin.twin.indicators import StickSlipMonitor, dominant_period
+
+SCENES = Path(__file__).resolve().parents[1] / "config" / "scenes"
+
+
+def scene(name, **sections):
+    raw = yaml.safe_load((SCENES / name).read_text())
+    for sec, vals in sections.items():
+        raw.setdefault(sec, {}).update(vals)
+    return scene_from_dict(raw, source=name)
+
+
+def test_rotating_off_bottom_reproduces_soft_string():
+    """ERD well rotating at 50 rpm off bottom: the dynamic model holds the soft-string rotating hookload
+    and surface torque (axial friction vanishes when only rotating) over 10 s of integration."""
+    sc = scene("erd_build_hold.yaml", model={"torsional_damping": 0.0, "initial_rotation": True},
+               operation={"bit_depth": "3990 m"}, setpoints={"rpm": 50})
+    ref = SoftStringModel(sc, segment_m=1.0).run("rotating")
+    twin = Twin.from_scene(sc)
+    twin.run(10.0)
+    out = twin.last_outputs
+    assert out["bit_rpm"] == pytest.approx(50.0, abs=0.5)
+    assert out["hookload_n"] == pytest.approx(ref.hookload_n, rel=2e-3)
+    assert out["surface_torque_nm"] == pytest.approx(ref.surface_torque_nm, rel=1e-2)
+    prof = twin.profiles()
+    ref_torque = np.interp(prof["md_m"], ref.md_m, ref.torque_nm)
+    assert np.max(np.abs(prof["torque_nm"] - ref_torque)) < 0.02 * ref.surface_torque_nm
+
+
+def stick_slip_twin(rpm, **opts):
+    sc = scene("stick_slip_vertical_5000m.yaml", setpoints={"rpm": rpm})
+    return Twin.from_scene(sc, **opts)
+
+
+def test_stick_slip_at_low_rpm_with_period_near_first_torsional_period():
+    twin = stick_slip_twin(60)
+    twin.run(45.0)
+    ind = twin.indicators()
+    assert ind.severity > 0.8
+    assert ind.state in ("severe", "full_stick")
+    # the limit cycle sits near (a little above) the string's first torsional period
+    assert 0.9 * twin.period_estimate_s < ind.period_s < 1.4 * twin.period_estimate_s
+    assert ind.period_from_torque_s == pytest.approx(ind.period_s, rel=0.05)
+    assert 0.5 < ind.severity_from_torque / ind.severity < 2.0
+
+
+def test_no_stick_slip_at_high_rpm():
+    twin = stick_slip_twin(180)
+    twin.run(45.0)
+    ind = twin.indicators()
+    assert ind.severity < 0.1
+    assert ind.state == "none"
+    assert ind.severity_from_torque < 0.2
+
+
+def test_ten_ms_frames_equal_one_long_integration():
+    """Frames do not degrade the result: 10 ms frames and one 8 s call land equally close to a run at
+    100x tighter tolerance (stick-slip amplifies the local error; both differ only at that level)."""
+    a = stick_slip_twin(60, rtol=1e-6)
+    b = stick_slip_twin(60, rtol=1e-6)
+    c = stick_slip_twin(60, rtol=1e-8)
+    a.run(8.0)  # 800 frames of 10 ms, through stiction into slip
+    b.advance(8.0)
+    c.advance(8.0)
+    assert a.t == pytest.approx(b.t)
+    scale = np.maximum(np.abs(c.y), 1e-3)
+    err_frames = np.max(np.abs(a.y - c.y) / scale)
+    err_long = np.max(np.abs(b.y - c.y) / scale)
+    assert err_frames < 5 * err_long
+    assert err_frames < 5e-3
+    assert a.last_outputs["bit_rpm"] == pytest.approx(b.last_outputs["bit_rpm"], abs=0.05)
+    assert a.last_outputs["bit_rpm"] == pytest.approx(b.last_outputs["bit_rpm"], abs=0.5)
+
+
+def test_snapshot_restore_repeats_the_run():
+    twin = stick_slip_twin(60)
+    twin.run(3.0)
+    snap = twin.snapshot()
+    straight = twin.run(2.0)["bit_rpm"]
+    twin.restore(snap)
+    first = twin.run(2.0)["bit_rpm"]
+    twin.restore(snap)
+    again = twin.run(2.0)["bit_rpm"]
+    np.testing.assert_array_equal(again, first)  # a restore is deterministic
+    np.testing.assert_allclose(first, straight, atol=0.5)  # restart differs only at tolerance level
+
+
+def test_bit_bounce_with_lobes_runs_through():
+    twin = Twin.from_scene(scene("stick_slip_vertical_5000m.yaml", operation={"wob": "20 kN"},
+                                 bit_rock={"lobe_amplitude": "2 mm"}, setpoints={"rpm": 120, "hook_velocity": 0.0},
+                                 model={"initial_rotation": True}))
+    rec = twin.run(6.0)
+    ind = twin.indicators()
+    assert ind.bit_bounce_fraction > 0.05
+    assert rec["wob_n"].min() < 100.0 and rec["wob_n"].max() > 20e3
+
+
+def test_thirty_second_stall_with_the_bit_stuck():
+    """2 V on the motor with 120 kN on the bit: the drive cannot turn the bit loose, the bit creeps below
+    0.5 rpm for 30 s (the regularised eq. 19 has no true zero-speed lock) and the solver stays on."""
+    sc = scene("stick_slip_vertical_5000m.yaml", rig={"top_drive_mode": "voltage"},
+               setpoints={"motor_voltage": "2 V", "hook_velocity": 0.0})
+    twin = Twin.from_scene(sc)
+    rec = twin.run(30.0)
+    assert np.max(np.abs(rec["bit_rpm"])) < 0.5
+    assert twin.indicators().state == "full_stick"
+    # quasi-steady motor (eq. 17 with dI/dt ~ 0): V = R I + K_m n w
+    i_a, w = rec["motor_current_a"][-1], rec["top_drive_rpm"][-1] * np.pi / 30
+    assert 0.01 * i_a + 6.0 * 7.2 * w == pytest.approx(2.0, rel=1e-3)
+
+
+def test_indicators_on_known_signals():
+    t = np.arange(0, 20, 0.01)
+    mon = StickSlipMonitor(window_s=8.0, torsional_stiffness_nm_rad=1e3)  # two whole periods
+    for ti in t:
+        rpm = 60 + 30 * np.sin(2 * np.pi * ti / 4.0)
+        mon.update(ti, rpm, 1000.0, 60.0, 5e4)
+    ind = mon.indicators()
+    assert ind.severity == pytest.approx(0.5, rel=1e-3)
+    assert ind.period_s == pytest.approx(4.0, rel=1e-3)
+    assert ind.stick_fraction == 0.0 and ind.state == "mild"
+    assert dominant_period(t, np.ones_like(t), 0.1) != dominant_period(t, np.ones_like(t), 0.1)  # nan
+
+
+def test_simulate_cli_json_and_errors(tmp_path):
+    sp = tmp_path / "sp.csv"
+    sp.write_text("time_s,rpm_setpoint,hook_velocity_m_s\n0,60,0.0048\n1,90,\n")
+    cmd = [sys.executable, "-m", "drill_twin.cli.main", "simulate", str(SCENES / "stick_slip_vertical_5000m.yaml"),
+           "--duration", "2", "--setpoints", str(sp), "--json", "--no-progress", "--out", str(tmp_path / "o.csv")]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    assert summary["rtf"] > 0 and "severity" in summary["stick_slip"] and "period_s" in summary["stick_slip"]
+    assert summary["outputs"]["bit_rpm"]["max"] >= summary["outputs"]["bit_rpm"]["min"]
+    assert (tmp_path / "o.csv").read_text().startswith("t_s,")
+    sp.write_text("time_s,rpm\n0,60\n")
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and "unknown column" in res.stderr and "Traceback" not in res.stderr
