@@ -18,7 +18,7 @@ import numpy as np
 from drill_twin.errors import InputError
 
 NAME = "td"
-HELP = "soft-string torque & drag vs the PyPI torque-drag package (goal: >= 20x faster, within 0.5 %%)"
+HELP = "soft-string torque & drag vs the PyPI torque-drag package (goal: >= 20x faster, within 0.5 %)"
 GOAL_SPEEDUP = 20.0
 GOAL_AGREEMENT_PCT = 0.5
 
@@ -165,7 +165,6 @@ def measure(total_md_m: float = 5000.0, repeats: int = 15) -> dict:
     }
     speedup_e2e = med(t_peer_e2e) / med(t_ours_e2e)
     speedup_td = med(t_peer_td) / med(t_ours_td)
-    import torque_drag  # noqa: F401  (versions for the record)
     from importlib.metadata import version
 
     return {

@@ -12,6 +12,7 @@ from drill_twin.errors import InputError
 
 # bench name -> module path
 BENCHES: dict[str, str] = {
+    "twin": "drill_twin.bench.twin",
     "td": "drill_twin.bench.td",
     "ancf": "drill_twin.bench.ancf",
 }
@@ -30,7 +31,8 @@ def register(subparsers) -> None:
         except ImportError as exc:  # one broken or missing bench must not take the whole CLI down
             module = None
             problem = f"bench {name} is not available ({module_path}: {exc})"
-        bp = sub.add_parser(name, help=getattr(module, "HELP", "") if module else f"(unavailable) {problem}",
+        help_text = getattr(module, "HELP", "") if module else f"(unavailable) {problem}"
+        bp = sub.add_parser(name, help=help_text.replace("%", "%%"),  # argparse %-formats help
                             description=module.__doc__ if module else problem,
                             formatter_class=argparse.RawDescriptionHelpFormatter)
         bp.add_argument("--out", metavar="DIR", default=f"bench_out/{name}",

@@ -30,12 +30,13 @@ def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     x = np.empty(8)
     gr = np.empty(8)
     H = np.empty((8, 8))
+    tv = np.empty(6)
     for i in range(f.shape[0]):
         f[i] = 0.0
     for e in range(ne):
         o = NDOF_NODE * e
         element_force_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
-                           gs, gw, f, N, dN, ddN, x, gr, H)
+                           gs, gw, f, N, dN, ddN, x, gr, H, tv)
 
 
 @njit(cache=True)
@@ -52,6 +53,8 @@ def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f
     H = np.zeros((8, 8))
     Bt = np.empty((14, 2))
     Bi = np.empty((14, 2), dtype=np.int64)
+    tv = np.empty(6)
+    vk = np.empty(14)
     for i in range(f.shape[0]):
         f[i] = 0.0
     for r in range(ab.shape[0]):
@@ -60,7 +63,7 @@ def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f
     for e in range(ne):
         o = NDOF_NODE * e
         element_force_jacobian_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
-                                    gs, gw, fe, Ke, N, dN, ddN, x, gr, H, Bt, Bi)
+                                    gs, gw, fe, Ke, N, dN, ddN, x, gr, H, Bt, Bi, tv, vk)
         for p in range(14):
             f[o + p] += fe[p]
             for qq in range(14):

@@ -1298,9 +1298,12 @@ _POS_OFF = np.array([0, 4, 7, 11], dtype=np.int64)
 
 # ---- hand-written ISO density (straight, round pipe): gradient and Hessian, checked against SymPy above ----
 @njit(cache=True, fastmath=True, inline="always")
-def _iso_terms(x, t00, t01, t02, EA, GJ, EI, er, k1r, g, H, want_h):
+def _iso_terms(x, t00, t01, t02, EA, GJ, EI, er, k1r, g, H, want_h, avg, kt_avg, tv):
     """Gradient g (8) and, if want_h, Hessian H (8, 8) of the ISO density
-    1/2 [EA (|a| - 1 - er)^2 + GJ (dp + tau - k1r)^2 + EI |a x b|^2 / |a|^4]."""
+    1/2 [EA (|a| - 1 - er)^2 + GJ (dp + tau - k1r)^2 + EI |a x b|^2 / |a|^4].
+    avg: the element's twist rate is averaged (see element_force_core): the torsion multiplier
+    GJ (k1 - k1r) is the element constant kt_avg and the GJ grad k1 grad k1^T part is left to the caller.
+    tv receives grad tau (d/da, d/db). Returns tau."""
     a0 = x[0]; a1 = x[1]; a2 = x[2]
     b0 = x[3]; b1 = x[4]; b2 = x[5]
     S = a0 * a0 + a1 * a1 + a2 * a2
@@ -1332,7 +1335,8 @@ def _iso_terms(x, t00, t01, t02, EA, GJ, EI, er, k1r, g, H, want_h):
     uD2 = u * iD * iD
     tA0 = -ua0 * iD + uD2 * Da0; tA1 = -ua1 * iD + uD2 * Da1; tA2 = -ua2 * iD + uD2 * Da2
     tB0 = -ub0 * iD; tB1 = -ub1 * iD; tB2 = -ub2 * iD
-    kt = GJ * (x[7] + tau - k1r)
+    kt = kt_avg if avg else GJ * (x[7] + tau - k1r)
+    gp = 0.0 if avg else GJ
     ax = ea * il
     fb = 4.0 * C * iS3
     g[0] = ax * a0 + hEI * (Ca0 * iS2 - fb * a0) + kt * tA0
@@ -1343,8 +1347,14 @@ def _iso_terms(x, t00, t01, t02, EA, GJ, EI, er, k1r, g, H, want_h):
     g[5] = hEI * Cb2 * iS2 + kt * tB2
     g[6] = 0.0
     g[7] = kt
+    tv[0] = tA0
+    tv[1] = tA1
+    tv[2] = tA2
+    tv[3] = tB0
+    tv[4] = tB1
+    tv[5] = tB2
     if not want_h:
-        return
+        return tau
     A = (a0, a1, a2)
     Bv = (b0, b1, b2)
     T0 = (t00, t01, t02)
@@ -1386,23 +1396,34 @@ def _iso_terms(x, t00, t01, t02, EA, GJ, EI, er, k1r, g, H, want_h):
             else:
                 sk = T0[k]
             tab = sk * iD + Da[i] * ub[j] * iD2
-            H[i, j] = haa + GJ * tA[i] * tA[j] + kt * taa
-            H[i, 3 + j] = hab + GJ * tA[i] * tB[j] + kt * tab
-            H[3 + i, 3 + j] = hbb + GJ * tB[i] * tB[j]
+            H[i, j] = haa + gp * tA[i] * tA[j] + kt * taa
+            H[i, 3 + j] = hab + gp * tA[i] * tB[j] + kt * tab
+            H[3 + i, 3 + j] = hbb + gp * tB[i] * tB[j]
     for i in range(3):
         for j in range(3):
             H[3 + j, i] = H[i, 3 + j]
         H[i, 6] = 0.0; H[6, i] = 0.0; H[3 + i, 6] = 0.0; H[6, 3 + i] = 0.0
-        H[i, 7] = GJ * tA[i]; H[7, i] = GJ * tA[i]
-        H[3 + i, 7] = GJ * tB[i]; H[7, 3 + i] = GJ * tB[i]
+        H[i, 7] = gp * tA[i]; H[7, i] = gp * tA[i]
+        H[3 + i, 7] = gp * tB[i]; H[7, 3 + i] = gp * tB[i]
     H[6, 6] = 0.0; H[6, 7] = 0.0; H[7, 6] = 0.0
-    H[7, 7] = GJ
+    H[7, 7] = gp
+    return tau
 
 
 def gauss_points(n: int):
     """Gauss-Legendre points and weights on [-1, 1]."""
     s, w = np.polynomial.legendre.leggauss(int(n))
     return np.ascontiguousarray(s), np.ascontiguousarray(w)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _tau(x, t00, t01, t02):
+    """Geometric twist rate of the transported frame, tau = -t0.(a x b) / (|a| (|a| + t0.a))."""
+    a0 = x[0]; a1 = x[1]; a2 = x[2]
+    b0 = x[3]; b1 = x[4]; b2 = x[5]
+    ell = sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    u = t00 * (a1 * b2 - a2 * b1) + t01 * (a2 * b0 - a0 * b2) + t02 * (a0 * b1 - a1 * b0)
+    return -u / (ell * (ell + t00 * a0 + t01 * a1 + t02 * a2))
 
 
 @njit(cache=True)
@@ -1474,7 +1495,8 @@ def element_strains(qe, L, t0, m0, gs, out):
 
 @njit(cache=True)
 def element_energy(qe, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw):
-    """Elastic energy of eq. 11 of one element (reference strains ref[g] subtracted)."""
+    """Elastic energy of eq. 11 of one element (reference strains ref[g] subtracted). ISO mode: the
+    torsion term uses the element's mean twist rate, 1/2 GJ L (kbar - kbar_ref)^2 (see element_force_core)."""
     o = 0
     N = np.empty(4)
     dN = np.empty(4)
@@ -1482,28 +1504,52 @@ def element_energy(qe, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw):
     x = np.empty(8)
     st = np.empty(4)
     U = 0.0
+    kbar = 0.0
     for g in range(gs.shape[0]):
         _locals(qe, o, gs[g], L, N, dN, ddN, x)
         _strains_gen(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7],
                      t0[0], t0[1], t0[2], m0[0], m0[1], m0[2], st)
-        e = EA * (st[0] - ref[g, 0]) ** 2 + GJ * (st[1] - ref[g, 1]) ** 2
+        e = EA * (st[0] - ref[g, 0]) ** 2
         if mode == MODE_ISO:
             e += EIm * (st[2] ** 2 + st[3] ** 2)
+            kbar += 0.5 * gw[g] * (st[1] - ref[g, 1])
         else:
+            e += GJ * (st[1] - ref[g, 1]) ** 2
             e += EIm * (st[2] - ref[g, 2]) ** 2 + EIn * (st[3] - ref[g, 3]) ** 2
         U += 0.5 * e * gw[g] * 0.5 * L
+    if mode == MODE_ISO:
+        U += 0.5 * GJ * L * kbar * kbar
     return U
 
 
 @njit(cache=True, fastmath=True)
-def element_force_core(qe, o, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, e, gs, gw, f, N, dN, ddN, x, gr, H):
+def _mean_twist(qe, o, L, t0, ref, e, gs, gw, N, dN, ddN, x):
+    """Element mean of k1 - k1_ref: (theta_j - theta_i) / L + mean(tau) - mean(k1_ref)."""
+    kbar = 0.0
+    for g in range(gs.shape[0]):
+        _locals(qe, o, gs[g], L, N, dN, ddN, x)
+        kbar += 0.5 * gw[g] * (_tau(x, t0[0], t0[1], t0[2]) - ref[e, g, 1])
+    return kbar + (qe[o + 10] - qe[o + 3]) / L
+
+
+@njit(cache=True, fastmath=True)
+def element_force_core(qe, o, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, e, gs, gw, f, N, dN, ddN, x, gr, H, tv):
     """Add the elastic force dU/dq of the element whose 14 coordinates start at qe[o] into f[o:o+14]
-    (eq. 11). ref[e] holds its reference strains; N..H are scratch. Offsets, not slices: no array views."""
+    (eq. 11). ref[e] holds its reference strains; N..tv are scratch. Offsets, not slices: no array views.
+
+    ISO mode (straight round pipe) uses the element's mean twist rate kbar = (theta_j - theta_i)/L + mean(tau)
+    in the torsion energy 1/2 GJ L (kbar - kbar_ref)^2. With a uniform section this is what a free interior
+    twist field would give (uniform k1 minimises int k1^2 for fixed ends) and it removes the spurious
+    bending-torsion coupling of a linear theta against the cubic geometric twist tau (bending would stiffen
+    when t0 is far from the pipe axis)."""
     iL = 1.0 / L
+    kt = 0.0
+    if mode == MODE_ISO:
+        kt = GJ * _mean_twist(qe, o, L, t0, ref, e, gs, gw, N, dN, ddN, x)
     for g in range(gs.shape[0]):
         _locals(qe, o, gs[g], L, N, dN, ddN, x)
         if mode == MODE_ISO:
-            _iso_terms(x, t0[0], t0[1], t0[2], EA, GJ, EIm, ref[e, g, 0], ref[e, g, 1], gr, H, False)
+            _iso_terms(x, t0[0], t0[1], t0[2], EA, GJ, EIm, ref[e, g, 0], ref[e, g, 1], gr, H, False, True, kt, tv)
         else:
             _grad_gen(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], t0[0], t0[1], t0[2],
                       m0[0], m0[1], m0[2], EA, GJ, EIm, EIn, ref[e, g, 0], ref[e, g, 1], ref[e, g, 2],
@@ -1527,7 +1573,8 @@ def element_force(qe, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     for p in range(14):
         f[p] = 0.0
     element_force_core(qe, 0, L, EA, GJ, EIm, EIn, mode, t0, m0, ref.reshape((1, ref.shape[0], 4)), 0, gs, gw,
-                       f, np.empty(4), np.empty(4), np.empty(4), np.empty(8), np.empty(8), np.empty((8, 8)))
+                       f, np.empty(4), np.empty(4), np.empty(4), np.empty(8), np.empty(8), np.empty((8, 8)),
+                       np.empty(6))
 
 
 @njit(cache=True, fastmath=True)
@@ -1572,18 +1619,31 @@ def _iso_accumulate(s, w, L, dN, ddN, gr, H, f, K):
 
 @njit(cache=True)
 def element_force_jacobian_core(qe, o, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, e, gs, gw, f, K,
-                                N, dN, ddN, x, gr, H, Bt, Bi):
+                                N, dN, ddN, x, gr, H, Bt, Bi, tv, vk):
     """Elastic force f = dU/dq (14) and its exact Jacobian K = d2U/dq2 (14 x 14), both overwritten.
-    Scratch: N, dN, ddN (4), x, gr (8), H (8, 8), Bt (14, 2) float, Bi (14, 2) int64."""
+    Scratch: N, dN, ddN (4), x, gr (8), H (8, 8), Bt (14, 2) float, Bi (14, 2) int64, tv (6), vk (14)."""
     for p in range(14):
         f[p] = 0.0
         for q in range(14):
             K[p, q] = 0.0
+    kt = 0.0
+    if mode == MODE_ISO:
+        kt = GJ * _mean_twist(qe, o, L, t0, ref, e, gs, gw, N, dN, ddN, x)
+        for p in range(14):
+            vk[p] = 0.0
+        vk[3] = -1.0 / L
+        vk[10] = 1.0 / L
     for g in range(gs.shape[0]):
         _locals(qe, o, gs[g], L, N, dN, ddN, x)
         if mode == MODE_ISO:
-            _iso_terms(x, t0[0], t0[1], t0[2], EA, GJ, EIm, ref[e, g, 0], ref[e, g, 1], gr, H, True)
+            _iso_terms(x, t0[0], t0[1], t0[2], EA, GJ, EIm, ref[e, g, 0], ref[e, g, 1], gr, H, True, True, kt, tv)
             _iso_accumulate(gs[g], gw[g] * 0.5 * L, L, dN, ddN, gr, H, f, K)
+            hw = 0.5 * gw[g]
+            for c in range(3):
+                vk[c] += hw * (dN[0] * tv[c] + ddN[0] * tv[3 + c])
+                vk[4 + c] += hw * (dN[1] * tv[c] + ddN[1] * tv[3 + c])
+                vk[7 + c] += hw * (dN[2] * tv[c] + ddN[2] * tv[3 + c])
+                vk[11 + c] += hw * (dN[3] * tv[c] + ddN[3] * tv[3 + c])
             continue
         _hess_gen(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], t0[0], t0[1], t0[2],
                   m0[0], m0[1], m0[2], EA, GJ, EIm, EIn, ref[e, g, 0], ref[e, g, 1], ref[e, g, 2], ref[e, g, 3], gr, H)
@@ -1621,6 +1681,12 @@ def element_force_jacobian_core(qe, o, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, e
                 v0 = Bt[q, 0]
                 v1 = Bt[q, 1]
                 K[p, q] += u0 * (h0[j0] * v0 + h0[j1] * v1) + u1 * (h1[j0] * v0 + h1[j1] * v1)
+    if mode == MODE_ISO:
+        gl = GJ * L
+        for p in range(14):
+            u = gl * vk[p]
+            for q in range(p, 14):
+                K[p, q] += u * vk[q]
     for p in range(14):
         for q in range(p + 1, 14):
             K[q, p] = K[p, q]
@@ -1632,7 +1698,8 @@ def element_force_jacobian(qe, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f
     element_force_jacobian_core(qe, 0, L, EA, GJ, EIm, EIn, mode, t0, m0, ref.reshape((1, ref.shape[0], 4)), 0,
                                 gs, gw, f, K,
                                 np.empty(4), np.empty(4), np.empty(4), np.empty(8), np.empty(8),
-                                np.zeros((8, 8)), np.empty((14, 2)), np.empty((14, 2), dtype=np.int64))
+                                np.zeros((8, 8)), np.empty((14, 2)), np.empty((14, 2), dtype=np.int64),
+                                np.empty(6), np.empty(14))
 
 
 @njit(cache=True)

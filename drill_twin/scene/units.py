@@ -38,7 +38,8 @@ def to_si(value, target_unit: str, key: str, plain_unit: str | None = None) -> f
     """Convert a scene value to a float in `target_unit` (an SI unit string).
 
     A bare number is taken in `plain_unit` (default: the SI target itself); a string may carry any unit of
-    the right dimension. Raises ConfigError naming `key` for anything else.
+    the right dimension, and a mass where a force is asked (`40 t` block weight, `29 kg/m` for N/m) is taken
+    as its weight under standard gravity. Raises ConfigError naming `key` for anything else.
     """
     ureg = registry()
     if isinstance(value, bool) or value is None:
@@ -52,21 +53,29 @@ def to_si(value, target_unit: str, key: str, plain_unit: str | None = None) -> f
             raise ConfigError(key, f"unknown unit in {value!r} ({exc})") from None
         except Exception:
             raise ConfigError(key, f"cannot read {value!r} as a quantity") from None
-        if quantity.dimensionless and not quantity.unitless and target_unit in ("dimensionless", ""):
-            pass
-        elif quantity.unitless:
+        if quantity.units == ureg.dimensionless:  # a bare number inside a string
             quantity = ureg.Quantity(float(quantity.magnitude), plain_unit or target_unit)
     else:
         raise ConfigError(key, f"expected a number or a quantity in {target_unit}, got {type(value).__name__}")
     try:
         magnitude = float(quantity.to(target_unit).magnitude)
     except pint.errors.DimensionalityError:
+        magnitude = _weight_of_mass(quantity, target_unit)
+    if magnitude is None:
         raise ConfigError(
             key, f"{value!r} has the wrong dimension: expected something convertible to {target_unit}"
         ) from None
     if magnitude != magnitude or magnitude in (float("inf"), float("-inf")):
         raise ConfigError(key, f"{value!r} is not a finite number")
     return magnitude
+
+
+def _weight_of_mass(quantity, target_unit: str):
+    """Weight of a mass (or mass per length) in a force (per length) unit, or None if that is not the case."""
+    try:
+        return float((quantity * registry().standard_gravity).to(target_unit).magnitude)
+    except pint.errors.DimensionalityError:
+        return None
 
 
 def dimension_matches(value: str, target_unit: str) -> bool:

@@ -145,5 +145,6 @@ class BDFIntegrator:
     def stats(self) -> dict:
         nfev = self._nfev_base + (int(self._last.nfev) if self._last is not None else 0)
         njev = self._njev_base + (int(self._last.njev) if self._last is not None else 0)
-        return {"steps": self._steps, "rhs_evals": nfev, "jac_evals": njev, "reinits": self.n_reinit,
+        # the root function also runs once at each output time: subtract those to count internal steps
+        return {"steps": max(self._steps - self.n_advance, 0), "rhs_evals": nfev, "jac_evals": njev, "reinits": self.n_reinit,
                 "advances": self.n_advance}

@@ -222,7 +222,7 @@ def convergence_order_static(nes=(2, 4, 8)):
     """Observed order of the Mattiasson tip deflection (PL^2/EI = 2) error under mesh refinement."""
     errs = [mattiasson(2.0, ne=n)["rel_error"] for n in nes]
     p = np.polyfit(np.log(np.asarray(nes, float)), np.log(errs), 1)[0]
-    return _case(4.0, -p, 0.5, f"errors {', '.join(f'{e:.2e}' for e in errs)} for ne = {list(nes)}")
+    return _case(4.0, -p, 0.15, f"errors {', '.join(f'{e:.2e}' for e in errs)} for ne = {list(nes)}")
 
 
 CASES = {

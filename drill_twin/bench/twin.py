@@ -1,0 +1,139 @@
+"""`drill-twin bench twin`: real-time factor and bit-RPM error of the twin in sustained stick-slip.
+
+The stick-slip scene (config/scenes/stick_slip_vertical_5000m.yaml: vertical well, 60 rpm, 120 kN,
+start from rest through stiction) is cut to each string length; for each length a converged reference
+runs with fine segments (2 m pipe, 1 m BHA) at rtol 1e-7, then every (segment length, rtol) pair of the
+sweep runs in 10 ms frames. Error = RMS of the bit-RPM difference to the reference over the last 2/3 of
+the run, divided by the reference's mean bit RPM. Goal: 5000 m, 10 m segments, RTF >= 30 on one core
+with error <= 1 %. Writes twin.json, twin.md and twin.png to --out.
+"""
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+NAME = "twin"
+HELP = "twin RTF and bit-RPM error vs a converged reference in stick-slip (goal: 5000 m, 10 m, RTF >= 30, <= 1 %%)"
+GOAL_RTF = 30.0
+GOAL_ERR_PCT = 1.0
+SCENE = Path(__file__).resolve().parents[2] / "config" / "scenes" / "stick_slip_vertical_5000m.yaml"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--lengths", default="5000", help="string lengths in m, comma separated (e.g. 1000,3000,6000)")
+    p.add_argument("--segments", default="20,10,5", help="pipe segment lengths in m (BHA: half)")
+    p.add_argument("--rtols", default="1e-3,1e-4,1e-5", help="relative tolerances")
+    p.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
+
+
+def _scene(length_m: float):
+    from drill_twin.scene import scene_from_dict
+
+    raw = yaml.safe_load(SCENE.read_text())
+    raw["well"]["total_md"] = f"{length_m} m"
+    raw["hole"][0]["bottom"] = f"{min(2000.0, 0.4 * length_m)} m"
+    raw["hole"][1]["top"] = raw["hole"][0]["bottom"]
+    raw["hole"][1]["bottom"] = f"{length_m} m"
+    return scene_from_dict(raw, source=str(SCENE))
+
+
+def _run(scene, duration, segment_m, rtol):
+    from drill_twin.twin import Twin
+
+    twin = Twin.from_scene(scene, segment_m=segment_m, bha_segment_m=segment_m / 2, rtol=rtol)
+    twin.advance()  # warm-up frame (JIT specialisations)
+    t0 = time.perf_counter()
+    rec = twin.run(duration)
+    wall = time.perf_counter() - t0
+    return rec, wall, twin
+
+
+def measure(lengths, segments, rtols, duration) -> dict:
+    rows = []
+    for length in lengths:
+        sc = _scene(length)
+        ref, ref_wall, ref_twin = _run(sc, duration, 2.0, 1e-7)
+        keep = ref["t_s"] > duration / 3
+        ref_mean = float(np.mean(ref["bit_rpm"][keep]))
+        for seg in segments:
+            for rtol in rtols:
+                rec, wall, twin = _run(sc, duration, seg, rtol)
+                err = float(np.sqrt(np.mean((rec["bit_rpm"][keep] - ref["bit_rpm"][keep]) ** 2)) / ref_mean)
+                ind = twin.indicators()
+                rows.append({
+                    "length_m": length, "segment_m": seg, "rtol": rtol, "states": twin.model.neq,
+                    "rtf": duration / wall, "wall_s": wall, "bit_rpm_err_pct": 100 * err,
+                    "severity": ind.severity, "period_s": ind.period_s, **twin.stats,
+                })
+        rows.append({"length_m": length, "segment_m": 2.0, "rtol": 1e-7, "states": ref_twin.model.neq,
+                     "rtf": duration / ref_wall, "wall_s": ref_wall, "bit_rpm_err_pct": 0.0, "reference": True,
+                     "severity": ref_twin.indicators().severity, "period_s": ref_twin.indicators().period_s,
+                     **ref_twin.stats})
+    goal = [r for r in rows if r["length_m"] == 5000 and r["segment_m"] == 10 and not r.get("reference")]
+    met = any(r["rtf"] >= GOAL_RTF and r["bit_rpm_err_pct"] <= GOAL_ERR_PCT for r in goal)
+    return {"bench": NAME, "duration_s": duration, "machine": platform.processor() or platform.machine(),
+            "python": platform.python_version(), "goal": {"rtf": GOAL_RTF, "err_pct": GOAL_ERR_PCT, "met": met},
+            "rows": rows}
+
+
+def markdown(r: dict) -> str:
+    lines = [f"# bench twin ({r['duration_s']:g} s of stick-slip per run, 10 ms frames)", "",
+             f"Goal: 5000 m, 10 m segments, RTF >= {GOAL_RTF:g} with bit-RPM error <= {GOAL_ERR_PCT:g} %: "
+             f"**{'met' if r['goal']['met'] else 'not met'}**", "",
+             "| length m | segment m | rtol | states | RTF | bit-RPM err % | severity | period s | steps | rhs | jac |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for x in r["rows"]:
+        tag = " (ref)" if x.get("reference") else ""
+        lines.append(f"| {x['length_m']:g} | {x['segment_m']:g}{tag} | {x['rtol']:.0e} | {x['states']} | {x['rtf']:.1f} | "
+                     f"{x['bit_rpm_err_pct']:.3f} | {x['severity']:.2f} | {x['period_s']:.2f} | {x['steps']} | "
+                     f"{x['rhs_evals']} | {x['jac_evals']} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(r: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for length in sorted({x["length_m"] for x in r["rows"]}):
+        for seg in sorted({x["segment_m"] for x in r["rows"] if not x.get("reference")}):
+            pts = [x for x in r["rows"] if x["length_m"] == length and x["segment_m"] == seg and not x.get("reference")]
+            ax.plot([max(p["bit_rpm_err_pct"], 1e-4) for p in pts], [p["rtf"] for p in pts], "o-",
+                    label=f"{length:g} m, {seg:g} m segments")
+    ax.axhline(GOAL_RTF, color="k", ls="--", lw=0.8)
+    ax.axvline(GOAL_ERR_PCT, color="k", ls="--", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("bit-RPM error, RMS / mean (%)")
+    ax.set_ylabel("real-time factor")
+    ax.legend(fontsize=8)
+    ax.set_title("twin: RTF vs error in stick-slip (points: rtol 1e-3, 1e-4, 1e-5)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(args) -> int:
+    from drill_twin.errors import InputError
+
+    try:
+        lengths = [float(v) for v in args.lengths.split(",")]
+        segments = [float(v) for v in args.segments.split(",")]
+        rtols = [float(v) for v in args.rtols.split(",")]
+    except ValueError as exc:
+        raise InputError(f"bad list argument: {exc}") from None
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = measure(lengths, segments, rtols, args.duration)
+    (out / "twin.json").write_text(json.dumps(r, indent=2) + "\n")
+    (out / "twin.md").write_text(markdown(r))
+    plot(r, out / "twin.png")
+    print(markdown(r))
+    return 0
