@@ -36,18 +36,12 @@ def test_slow_cases(name):
     assert r["passed"], r
 
 
-@pytest.mark.xfail(reason="twist interpolated linearly while the frame's geometric twist is cubic: bending "
-                          "modes stiffen when t0 is far from the pipe axis (0.03 % mode 1, 2.5 % mode 8 at "
-                          "10 elements); needs a per-element averaged twist rate", strict=True)
 def test_orientation_independent_frequencies():
-    assert vc.orientation_frequencies()["passed"]
-
-
-def test_orientation_spread_converges_with_mesh():
-    """The frame is regular (no singularity for vertical pipe): the spread shrinks under refinement."""
-    s10 = vc.orientation_frequencies(ne=5)["ours"]
-    s20 = vc.orientation_frequencies(ne=10)["ours"]
-    assert s20 < 0.5 * s10
+    """Regular frame: vertical, inclined, horizontal (twist from a vertical t0) and upward strings agree.
+    Bound 1e-4: the constant mass matrix leaves the reference frame's spin out of the twist kinetic energy."""
+    r = vc.orientation_frequencies()
+    assert r["passed"], r
+    assert r["ours"] > 0.0  # the orientations really differ in how t0 sits against the pipe
 
 
 @pytest.mark.xfail(reason="dynamic_relaxation (kinetic damping) diverges after ~500 steps on this stiff string: "

@@ -70,6 +70,10 @@ def error_of(raw) -> str:
     ("20 klbf", "N", 20000 * 4.4482216152605),
     ("18 m/min", "m/s", 0.3),
     ("120 rpm", "rad/s", 4 * np.pi),
+    ("40 t", "N", 40000 * 9.80665),  # a mass where a force is asked: its weight under standard gravity
+    ("19.5 ppf", "N/m", 19.5 * 0.45359237 / 0.3048 * 9.80665),
+    ("5 %", "dimensionless", 0.05),
+    ("1.2", "kg/m^3", 1.2),  # a bare number in a string is taken in the SI unit
 ])
 def test_units_convert_oilfield_quantities_to_si(text, unit, expected):
     assert to_si(text, unit, "k") == pytest.approx(expected, rel=1e-12)
@@ -224,3 +228,27 @@ def test_cli_exits_2_with_one_line_and_no_traceback(tmp_path, edit, key):
     assert len(lines) == 1, proc.stderr
     assert "Traceback" not in proc.stderr
     assert lines[0].startswith(f"drill-twin td: error: {key}:")
+
+
+# ------------------------------------------------------------------------------------- format reference
+
+def test_scene_reference_is_generated_from_the_field_tables_and_committed():
+    """docs/SCENE_FORMAT.md is what `drill-twin scene --format` prints: regenerate it when a table changes."""
+    from drill_twin.scene import model as m
+    from drill_twin.scene.reference import scene_reference_markdown
+
+    text = scene_reference_markdown()
+    tables = [m.WELL_PROFILE_FIELDS, m.HOLE_FIELDS, m.COMPONENT_FIELDS, m.FLUID_FIELDS, m.OPERATION_FIELDS,
+              *m.EXTRA_SECTIONS.values()]
+    for fields in tables:
+        for f in fields:
+            assert f"| `{f.key}` |" in text
+    committed = (ROOT / "docs" / "SCENE_FORMAT.md").read_text()
+    assert committed.strip().endswith(text.strip()), "run: drill-twin scene --format > docs/SCENE_FORMAT.md"
+
+
+def test_bare_build_rate_is_in_degrees_per_30_m():
+    raw = {"profile": "build_and_hold", "total_md": 1000, "kickoff_md": 500, "build_rate": 3,
+           "max_inclination": 60}
+    s = scene_from_dict({**copy.deepcopy(BASE), "well": raw})
+    assert s.well.profile.build_rate_rad_m == pytest.approx(np.radians(3) / 30)

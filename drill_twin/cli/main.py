@@ -9,6 +9,7 @@ from drill_twin.errors import DrillTwinError
 
 # Each module has `register(subparsers)` that adds its subcommand and sets `func`.
 SUBCOMMAND_MODULES = [
+    "drill_twin.cli.scene",
     "drill_twin.cli.td",
     "drill_twin.cli.bag_import",
     "drill_twin.cli.bench",

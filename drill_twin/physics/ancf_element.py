@@ -1355,56 +1355,70 @@ def _iso_terms(x, t00, t01, t02, EA, GJ, EI, er, k1r, g, H, want_h, avg, kt_avg,
     tv[5] = tB2
     if not want_h:
         return tau
-    A = (a0, a1, a2)
-    Bv = (b0, b1, b2)
-    T0 = (t00, t01, t02)
-    Ca = (Ca0, Ca1, Ca2)
-    Cb = (Cb0, Cb1, Cb2)
-    Da = (Da0, Da1, Da2)
-    ua = (ua0, ua1, ua2)
-    ub = (ub0, ub1, ub2)
-    tA = (tA0, tA1, tA2)
-    tB = (tB0, tB1, tB2)
     il3 = il * iS
     iS4 = iS2 * iS2
     iD2 = iD * iD
     iD3 = iD2 * iD
-    r = ea  # EA (ell - 1 - er)
-    for i in range(3):
-        for j in range(3):
-            dij = 1.0 if i == j else 0.0
-            aiaj = A[i] * A[j]
-            # axial
-            haa = EA * aiaj * iS + r * (dij * il - aiaj * il3)
-            # bending
-            Caa = 2.0 * (bb * dij - Bv[i] * Bv[j])
-            Cbb = 2.0 * (S * dij - aiaj)
-            Cab = 4.0 * A[i] * Bv[j] - 2.0 * ab * dij - 2.0 * Bv[i] * A[j]
-            haa += hEI * (Caa * iS2 - 4.0 * (Ca[i] * A[j] + A[i] * Ca[j]) * iS3 - 4.0 * C * dij * iS3
-                          + 24.0 * C * aiaj * iS4)
-            hab = hEI * (Cab * iS2 - 4.0 * A[i] * Cb[j] * iS3)
-            hbb = hEI * Cbb * iS2
-            # torsion: GJ (grad k1 grad k1^T + (k1 - k1r) hess tau)
-            Daa = 2.0 * dij + (A[i] * T0[j] + T0[i] * A[j]) * il + ta * (dij * il - aiaj * il3)
-            taa = (ua[i] * Da[j] + Da[i] * ua[j]) * iD2 + u * Daa * iD2 - 2.0 * u * Da[i] * Da[j] * iD3
-            # [t0]x_(ij) = -eps_ijk t0_k
-            k = 3 - i - j
-            if i == j:
-                sk = 0.0
-            elif (i, j) in ((0, 1), (1, 2), (2, 0)):
-                sk = -T0[k]
-            else:
-                sk = T0[k]
-            tab = sk * iD + Da[i] * ub[j] * iD2
-            H[i, j] = haa + gp * tA[i] * tA[j] + kt * taa
-            H[i, 3 + j] = hab + gp * tA[i] * tB[j] + kt * tab
-            H[3 + i, 3 + j] = hbb + gp * tB[i] * tB[j]
-    for i in range(3):
-        for j in range(3):
-            H[3 + j, i] = H[i, 3 + j]
-        H[i, 6] = 0.0; H[6, i] = 0.0; H[3 + i, 6] = 0.0; H[6, 3 + i] = 0.0
-        H[i, 7] = gp * tA[i]; H[7, i] = gp * tA[i]
-        H[3 + i, 7] = gp * tB[i]; H[7, 3 + i] = gp * tB[i]
+    r = ea
+    c4 = 4.0 * C * iS3
+    c24 = 24.0 * C * iS4
+    kD2 = kt * iD2
+    kuD2 = kt * u * iD2
+    kuD3 = 2.0 * kt * u * iD3
+    kD = kt * iD
+    h2 = 2.0 * hEI * iS2
+    h4 = 4.0 * hEI * iS3
+    ab2 = 2.0 * ab
+    tail = ta * il
+    tail3 = ta * il3
+    EAiS = EA * iS
+    ril = r * il
+    ril3 = r * il3
+    H[0, 0] = EAiS * a0 * a0 - ril3 * a0 * a0 + ril + h2 * (bb - b0 * b0) - h4 * (Ca0 * a0 + a0 * Ca0) - hEI * c4 + hEI * c24 * a0 * a0 + gp * tA0 * tA0 + kD2 * (ua0 * Da0 + Da0 * ua0) + kuD2 * (2.0 + (a0 * t00 + t00 * a0) * il + tail - tail3 * a0 * a0) - kuD3 * Da0 * Da0
+    H[3, 3] = h2 * (S - a0 * a0) + gp * tB0 * tB0
+    H[0, 3] = 0.5 * h2 * (4.0 * a0 * b0 - 2.0 * b0 * a0 - ab2) - h4 * a0 * Cb0 + gp * tA0 * tB0 + kD2 * Da0 * ub0
+    H[3, 0] = H[0, 3]
+    H[0, 1] = EAiS * a0 * a1 - ril3 * a0 * a1 + h2 * (-b0 * b1) - h4 * (Ca0 * a1 + a0 * Ca1) + hEI * c24 * a0 * a1 + gp * tA0 * tA1 + kD2 * (ua0 * Da1 + Da0 * ua1) + kuD2 * ((a0 * t01 + t00 * a1) * il - tail3 * a0 * a1) - kuD3 * Da0 * Da1
+    H[1, 0] = H[0, 1]
+    H[3, 4] = h2 * (-a0 * a1) + gp * tB0 * tB1
+    H[4, 3] = H[3, 4]
+    H[0, 4] = 0.5 * h2 * (4.0 * a0 * b1 - 2.0 * b0 * a1) - h4 * a0 * Cb1 + gp * tA0 * tB1 - kD * t02 + kD2 * Da0 * ub1
+    H[4, 0] = H[0, 4]
+    H[0, 2] = EAiS * a0 * a2 - ril3 * a0 * a2 + h2 * (-b0 * b2) - h4 * (Ca0 * a2 + a0 * Ca2) + hEI * c24 * a0 * a2 + gp * tA0 * tA2 + kD2 * (ua0 * Da2 + Da0 * ua2) + kuD2 * ((a0 * t02 + t00 * a2) * il - tail3 * a0 * a2) - kuD3 * Da0 * Da2
+    H[2, 0] = H[0, 2]
+    H[3, 5] = h2 * (-a0 * a2) + gp * tB0 * tB2
+    H[5, 3] = H[3, 5]
+    H[0, 5] = 0.5 * h2 * (4.0 * a0 * b2 - 2.0 * b0 * a2) - h4 * a0 * Cb2 + gp * tA0 * tB2 + kD * t01 + kD2 * Da0 * ub2
+    H[5, 0] = H[0, 5]
+    H[1, 3] = 0.5 * h2 * (4.0 * a1 * b0 - 2.0 * b1 * a0) - h4 * a1 * Cb0 + gp * tA1 * tB0 + kD * t02 + kD2 * Da1 * ub0
+    H[3, 1] = H[1, 3]
+    H[1, 1] = EAiS * a1 * a1 - ril3 * a1 * a1 + ril + h2 * (bb - b1 * b1) - h4 * (Ca1 * a1 + a1 * Ca1) - hEI * c4 + hEI * c24 * a1 * a1 + gp * tA1 * tA1 + kD2 * (ua1 * Da1 + Da1 * ua1) + kuD2 * (2.0 + (a1 * t01 + t01 * a1) * il + tail - tail3 * a1 * a1) - kuD3 * Da1 * Da1
+    H[4, 4] = h2 * (S - a1 * a1) + gp * tB1 * tB1
+    H[1, 4] = 0.5 * h2 * (4.0 * a1 * b1 - 2.0 * b1 * a1 - ab2) - h4 * a1 * Cb1 + gp * tA1 * tB1 + kD2 * Da1 * ub1
+    H[4, 1] = H[1, 4]
+    H[1, 2] = EAiS * a1 * a2 - ril3 * a1 * a2 + h2 * (-b1 * b2) - h4 * (Ca1 * a2 + a1 * Ca2) + hEI * c24 * a1 * a2 + gp * tA1 * tA2 + kD2 * (ua1 * Da2 + Da1 * ua2) + kuD2 * ((a1 * t02 + t01 * a2) * il - tail3 * a1 * a2) - kuD3 * Da1 * Da2
+    H[2, 1] = H[1, 2]
+    H[4, 5] = h2 * (-a1 * a2) + gp * tB1 * tB2
+    H[5, 4] = H[4, 5]
+    H[1, 5] = 0.5 * h2 * (4.0 * a1 * b2 - 2.0 * b1 * a2) - h4 * a1 * Cb2 + gp * tA1 * tB2 - kD * t00 + kD2 * Da1 * ub2
+    H[5, 1] = H[1, 5]
+    H[2, 3] = 0.5 * h2 * (4.0 * a2 * b0 - 2.0 * b2 * a0) - h4 * a2 * Cb0 + gp * tA2 * tB0 - kD * t01 + kD2 * Da2 * ub0
+    H[3, 2] = H[2, 3]
+    H[2, 4] = 0.5 * h2 * (4.0 * a2 * b1 - 2.0 * b2 * a1) - h4 * a2 * Cb1 + gp * tA2 * tB1 + kD * t00 + kD2 * Da2 * ub1
+    H[4, 2] = H[2, 4]
+    H[2, 2] = EAiS * a2 * a2 - ril3 * a2 * a2 + ril + h2 * (bb - b2 * b2) - h4 * (Ca2 * a2 + a2 * Ca2) - hEI * c4 + hEI * c24 * a2 * a2 + gp * tA2 * tA2 + kD2 * (ua2 * Da2 + Da2 * ua2) + kuD2 * (2.0 + (a2 * t02 + t02 * a2) * il + tail - tail3 * a2 * a2) - kuD3 * Da2 * Da2
+    H[5, 5] = h2 * (S - a2 * a2) + gp * tB2 * tB2
+    H[2, 5] = 0.5 * h2 * (4.0 * a2 * b2 - 2.0 * b2 * a2 - ab2) - h4 * a2 * Cb2 + gp * tA2 * tB2 + kD2 * Da2 * ub2
+    H[5, 2] = H[2, 5]
+    H[0, 6] = 0.0; H[6, 0] = 0.0; H[3, 6] = 0.0; H[6, 3] = 0.0
+    H[0, 7] = gp * tA0; H[7, 0] = gp * tA0
+    H[3, 7] = gp * tB0; H[7, 3] = gp * tB0
+    H[1, 6] = 0.0; H[6, 1] = 0.0; H[4, 6] = 0.0; H[6, 4] = 0.0
+    H[1, 7] = gp * tA1; H[7, 1] = gp * tA1
+    H[4, 7] = gp * tB1; H[7, 4] = gp * tB1
+    H[2, 6] = 0.0; H[6, 2] = 0.0; H[5, 6] = 0.0; H[6, 5] = 0.0
+    H[2, 7] = gp * tA2; H[7, 2] = gp * tA2
+    H[5, 7] = gp * tB2; H[7, 5] = gp * tB2
     H[6, 6] = 0.0; H[6, 7] = 0.0; H[7, 6] = 0.0
     H[7, 7] = gp
     return tau

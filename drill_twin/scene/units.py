@@ -15,6 +15,7 @@ _EXTRA_UNITS = [
     "ppf = pound / foot",
     "klbf = 1000 * force_pound",
     "kft_lbf = 1000 * foot * force_pound",
+    "deg_per_30m = degree / (30 * meter)",
 ]
 # `deg/30m` means per 30 m: give the divisor its own parentheses before pint sees it.
 _PER_NUMBER = re.compile(r"/\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([A-Za-z_]+)")
