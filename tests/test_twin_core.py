@@ -109,18 +109,98 @@ def test_bit_bounce_with_lobes_runs_through():
     assert rec["wob_n"].min() < 100.0 and rec["wob_n"].max() > 20e3
 
 
+def cut_scene(length_m, **sections):
+    """The stick-slip scene with the string (drill pipe fill) and hole cut to length_m."""
+    raw = yaml.safe_load((SCENES / "stick_slip_vertical_5000m.yaml").read_text())
+    raw["well"]["total_md"] = f"{length_m} m"
+    raw["hole"][0]["bottom"] = raw["hole"][1]["top"] = f"{0.4 * length_m} m"
+    raw["hole"][1]["bottom"] = f"{length_m} m"
+    for sec, vals in sections.items():
+        raw.setdefault(sec, {}).update(vals)
+    return scene_from_dict(raw, source="cut")
+
+
+def test_start_from_rest_at_the_torque_limit():
+    """Off bottom, 0 -> 60 rpm step with a 10 kN m drive limit: the converter holds the current at its limit,
+    so eq. 17 gives I = I_max (1 - exp(-t R/L)) exactly, and the top drive (inertia J) accelerates into the
+    pipe's torsional impedance Z = sqrt(GJ rho J) (a wave leaving the top, no reflection yet):
+    J dw/dt = n K_m I - (Z + c_r) w. The integral of the PI is frozen meanwhile (anti-windup), so the
+    drive settles at the setpoint with a small overshoot only."""
+    from drill_twin.physics import axial_torsional as K
+
+    twin = Twin.from_scene(scene("stick_slip_vertical_5000m.yaml", rig={"torque_limit": "10 kN*m"},
+                                 model={"initial_state": "off_bottom"}, setpoints={"rpm": 60, "hook_velocity": 0.0}))
+    m = twin.model
+    rec = twin.run(6.0)
+    p = m.prm
+    t_lim = p[K.P_I_MAX] * p[K.P_K_M] * p[K.P_GEAR]
+    assert t_lim == pytest.approx(10e3)
+    assert np.max(np.abs(rec["motor_torque_nm"])) <= t_lim * (1 + 1e-6)
+    j_top = m.nodes[0, K.N_J]
+    z = np.sqrt(m.elems[0, K.E_KT] * m.elems[0, K.E_L] * m.segments.polar_inertia_kg_m[0])
+    a = (z + p[K.P_C_ROTOR] + m.nodes[0, K.N_CT]) / j_top
+    b = t_lim / j_top
+    tau = p[K.P_L_M] / p[K.P_R_M]
+    t = rec["t_s"]
+    w = b / a * (1 - np.exp(-a * t)) - b / (a - 1 / tau) * (np.exp(-t / tau) - np.exp(-a * t))
+    sat = w * 30 / np.pi < 0.8 * 60  # well inside the limit, before the drive nears its setpoint
+    assert sat.sum() > 100
+    np.testing.assert_allclose(rec["top_drive_rpm"][sat], w[sat] * 30 / np.pi, rtol=0.01, atol=0.01)
+    assert rec["top_drive_rpm"].max() < 66.0  # < 10 % overshoot (a wound-up integral gives far more)
+    assert rec["top_drive_rpm"][-100:] == pytest.approx(60.0, abs=1.0)
+    assert abs(twin.y[1]) < 0.01  # the integral did not wind up during the 1.7 s at the limit
+
+
 def test_thirty_second_stall_with_the_bit_stuck():
+    """A real stall: 1000 m string, 20 kN m drive limit, a bit whose torque demand at stiction (eq. 19 peak,
+    about 49 kN m) is far above it. The top drive winds the string up to its limit and stalls there for
+    30 s: motor torque pinned at the limit, the bit at rest (it creeps at T / (WOB r_b mu_d (1 + a1) / w_ref),
+    the slope of the regularised eq. 19 at zero speed), the top drive and string swinging about the limit
+    torque as a torsional pendulum (period 2 pi sqrt(J_eff / k_t)), the PI integral not winding up."""
+    from drill_twin.physics import axial_torsional as K
+
+    sc = cut_scene(1000, rig={"torque_limit": "20 kN*m"}, bit_rock={"mu_d": 1.0, "velocity_scale": "0.05 rad/s"},
+                   setpoints={"rpm": 30, "hook_velocity": 0.0})
+    twin = Twin.from_scene(sc)
+    m, p = twin.model, twin.model.prm
+    rec = twin.run(40.0)
+    stall = rec["t_s"] > 9.5  # at the limit by then (20 kN m / k_t at 30 rpm: 5.4 s, then L/R = 0.5 s)
+    assert np.ptp(rec["t_s"][stall]) >= 29.9
+    np.testing.assert_allclose(rec["motor_torque_nm"][stall], 20e3, rtol=1e-4)
+    np.testing.assert_allclose(rec["motor_current_a"][stall], 20e3 / (p[K.P_K_M] * p[K.P_GEAR]), rtol=1e-4)
+    creep = rec["bit_torque_nm"][stall].max() / (rec["wob_n"].mean() * p[K.P_R_BIT] * p[K.P_MU_D]
+                                                 * (1 + p[K.P_A1]) / p[K.P_W_REF])
+    assert np.max(np.abs(rec["bit_rpm"][stall])) < 1.1 * creep * 30 / np.pi
+    assert np.max(np.abs(rec["bit_rpm"][stall])) < 0.2
+    assert twin.indicators().state == "full_stick"
+    # pendulum: top-drive inertia + the twisting string (Rayleigh, static twist shape) on the string's k_t
+    k_t = m.torsional_stiffness_nm_rad()
+    phi = 1.0 - np.concatenate([[0.0], np.cumsum(1.0 / m.elems[:, K.E_KT])]) * k_t
+    j_eff = float(np.sum(m.nodes[:, K.N_J] * phi**2))
+    period = 2 * np.pi * np.sqrt(j_eff / k_t)
+    assert dominant_period(rec["t_s"][stall], rec["top_drive_rpm"][stall], 1.0) == pytest.approx(period, rel=0.03)
+    # over whole periods the string torque averages to the limit (the top drive does not accelerate on mean)
+    n_per = int(np.ptp(rec["t_s"][stall]) // period)
+    whole = stall & (rec["t_s"] <= rec["t_s"][stall][0] + n_per * period)
+    assert rec["surface_torque_nm"][whole].mean() == pytest.approx(20e3, rel=0.01)
+    assert abs(twin.y[1]) < 0.1  # 30 s at 30 rpm error would wind a plain integral up to 94 rad
+
+
+def test_voltage_mode_stall_below_the_current_limit():
     """2 V on the motor with 120 kN on the bit: the drive cannot turn the bit loose, the bit creeps below
-    0.5 rpm for 30 s (the regularised eq. 19 has no true zero-speed lock) and the solver stays on."""
+    0.5 rpm (the regularised eq. 19 has no true zero-speed lock), far below the current limit."""
+    from drill_twin.physics import axial_torsional as K
+
     sc = scene("stick_slip_vertical_5000m.yaml", rig={"top_drive_mode": "voltage"},
                setpoints={"motor_voltage": "2 V", "hook_velocity": 0.0})
     twin = Twin.from_scene(sc)
-    rec = twin.run(30.0)
+    rec = twin.run(10.0)
     assert np.max(np.abs(rec["bit_rpm"])) < 0.5
     assert twin.indicators().state == "full_stick"
     # quasi-steady motor (eq. 17 with dI/dt ~ 0): V = R I + K_m n w
+    p = twin.model.prm
     i_a, w = rec["motor_current_a"][-1], rec["top_drive_rpm"][-1] * np.pi / 30
-    assert 0.01 * i_a + 6.0 * 7.2 * w == pytest.approx(2.0, rel=1e-3)
+    assert p[K.P_R_M] * i_a + p[K.P_K_M] * p[K.P_GEAR] * w == pytest.approx(2.0, rel=1e-3)
 
 
 def test_indicators_on_known_signals():

@@ -109,7 +109,8 @@ def exudyn_cantilever(ne, load=1e-3):
     mbs.AddLoad(Force(markerNumber=m, loadVector=[0.0, 0.0, -load]))
     mbs.Assemble()
     ss = exu.SimulationSettings()
-    ss.staticSolver.newton.relativeTolerance = 1e-12
+    ss.staticSolver.newton.relativeTolerance = 1e-9
+    ss.staticSolver.verboseMode = 0
     t = time.perf_counter()
     mbs.SolveStatic(ss)
     wall = time.perf_counter() - t

@@ -63,6 +63,8 @@ def default_prm() -> np.ndarray:
     p[K.P_K_ROP] = 0.0
     p[K.P_W_EPS] = 0.05
     p[K.P_BIT_ON] = 1.0
+    p[K.P_I_MAX] = 60e3 / (6.0 * 7.2)  # 60 kN m at the quill
+    p[K.P_LIM_SMOOTH] = 0.02
     return p
 
 
@@ -306,6 +308,7 @@ class AxialTorsionalModel:
         p[K.P_C_ROTOR] = rig.rotor_damping_nm_s_rad
         p[K.P_KP] = rig.speed_kp_v_s_rad
         p[K.P_KI] = rig.speed_ki_v_rad
+        p[K.P_I_MAX] = rig.torque_limit_nm / (rig.gear_ratio * rig.motor_constant_nm_a) if rig.torque_limit_nm else 0.0
         p[K.P_K_C] = br.contact_stiffness_n_m
         p[K.P_C_C] = br.contact_damping_n_s_m
         p[K.P_EPS_C] = br.contact_smoothing_m

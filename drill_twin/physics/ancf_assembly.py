@@ -8,7 +8,10 @@ import numpy as np
 from numba import njit
 
 from drill_twin.physics.ancf_element import (
+    MODE_ISO,
     NDOF_NODE,
+    _element_force_iso,
+    _element_force_jacobian_iso,
     element_force_core,
     element_force_jacobian_core,
     element_line_load,
@@ -19,7 +22,7 @@ from drill_twin.physics.ancf_element import (
 BAND = 2 * NDOF_NODE - 1  # 13: half bandwidth of a chain of 14-coordinate elements
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     """Global elastic force dU/dq into f (overwritten). Per-element arrays L, EA, GJ, EIm, EIn, mode (int),
     ref (ne, ng, 4) reference strains; t0, m0 the string's frame reference tangent and director."""
@@ -31,15 +34,19 @@ def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     gr = np.empty(8)
     H = np.empty((8, 8))
     tv = np.empty(6)
+    vk = np.empty(14)
     for i in range(f.shape[0]):
         f[i] = 0.0
     for e in range(ne):
         o = NDOF_NODE * e
-        element_force_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
-                           gs, gw, f, N, dN, ddN, x, gr, H, tv)
+        if mode[e] == MODE_ISO:
+            _element_force_iso(q, o, L[e], EA[e], GJ[e], EIm[e], t0, ref, e, gs, gw, f, dN, ddN, x, gr, H, tv, vk)
+        else:
+            element_force_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
+                               gs, gw, f, N, dN, ddN, x, gr, H, tv)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f, ab):
     """Global elastic force into f and its exact Jacobian into the band ab (2 BAND + 1, n), overwritten."""
     ne = L.shape[0]
@@ -62,15 +69,19 @@ def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f
             ab[r, c] = 0.0
     for e in range(ne):
         o = NDOF_NODE * e
-        element_force_jacobian_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
-                                    gs, gw, fe, Ke, N, dN, ddN, x, gr, H, Bt, Bi, tv, vk)
+        if mode[e] == MODE_ISO:
+            _element_force_jacobian_iso(q, o, L[e], EA[e], GJ[e], EIm[e], t0, ref, e, gs, gw, fe, Ke, dN, ddN, x, gr,
+                                        H, tv, vk)
+        else:
+            element_force_jacobian_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
+                                        gs, gw, fe, Ke, N, dN, ddN, x, gr, H, Bt, Bi, tv, vk)
         for p in range(14):
             f[o + p] += fe[p]
             for qq in range(14):
                 ab[13 + p - qq, o + qq] += Ke[p, qq]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def assemble_mass_band(L, rho_a, rho_j, rho_i, added_a, t_lat, gs, gw, n, ab):
     """Constant global mass matrix in band form into ab (2 BAND + 1, n), overwritten. t_lat (ne, 3)."""
     Me = np.empty((14, 14))
@@ -85,7 +96,7 @@ def assemble_mass_band(L, rho_a, rho_j, rho_i, added_a, t_lat, gs, gw, n, ab):
                 ab[13 + p - qq, o + qq] += Me[p, qq]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def assemble_line_load(L, wvec, gs, gw, Q):
     """Consistent global generalised force of per-element distributed loads wvec (ne, 3) N/m into Q."""
     Qe = np.empty(14)
@@ -98,7 +109,7 @@ def assemble_line_load(L, wvec, gs, gw, Q):
             Q[o + p] += Qe[p]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def reference_strains(q_ref, L, t0, m0, gs, ref):
     """Strains of the stress-free configuration q_ref at every Gauss point into ref (ne, ng, 4)."""
     for e in range(L.shape[0]):
@@ -106,7 +117,7 @@ def reference_strains(q_ref, L, t0, m0, gs, ref):
         element_strains(q_ref[o:o + 14], L[e], t0, m0, gs, ref[e])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def band_matvec(ab, x, y):
     """y = A x for A in band form (KL = KU = BAND)."""
     n = x.shape[0]

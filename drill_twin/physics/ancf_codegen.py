@@ -51,7 +51,7 @@ def densities():
 def _emit(name, args, exprs, outs):
     """Print a numba function computing exprs into outs (strings like 'g[0]') after CSE."""
     repl, red = sp.cse(exprs, symbols=sp.numbered_symbols("z"), optimizations="basic")
-    lines = [f"@njit(cache=True, fastmath=False, inline='always')", f"def {name}({', '.join(args)}):"]
+    lines = ['@njit(cache=True, error_model="numpy")', f"def {name}({', '.join(args)}):"]
     for s, e in repl:
         lines.append(f"    {s} = {sp.pycode(e)}")
     for o, e in zip(outs, red):

@@ -27,7 +27,7 @@ from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import line_force
 from drill_twin.physics.top_drive import MODE_KINEMATIC as TD_KINEMATIC
 from drill_twin.physics.top_drive import MODE_RPM as TD_RPM
-from drill_twin.physics.top_drive import current_rate, pi_voltage, quill_torque
+from drill_twin.physics.top_drive import current_rate, integral_rate, limited_voltage, pi_voltage, quill_torque
 
 # --- node property columns (nodes array, shape (n+1, N_COLS)) ---
 N_M = 0  # axial mass, kg (node 0 includes the block, fluid added mass included)
@@ -79,7 +79,9 @@ P_BIT_ON = 27
 P_M_BLOCK = 28
 P_W_BLOCK = 29
 P_J_TD = 30
-P_COLS = 31
+P_I_MAX = 31  # armature current limit, A (the top drive's torque limit / (n K_m)); <= 0: none
+P_LIM_SMOOTH = 32  # corner width of the smooth current limit, fraction of R I_max
+P_COLS = 33
 # --- inputs (inp): 4 inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
 IN_V_HOOK = 0
 IN_VOLT = 1
@@ -197,10 +199,12 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
                 gear = prm[P_GEAR]
                 if mode == TD_RPM:
                     wset, _ = input_value(inp, IN_W_SET, t)
-                    volt = pi_voltage(wset, w, y[1], km, gear, prm[P_KP], prm[P_KI])
-                    yd[1] = wset - w
+                    vcmd = pi_voltage(wset, w, y[1], km, gear, prm[P_KP], prm[P_KI])
+                    volt, slope = limited_voltage(vcmd, w, prm[P_R_M], km, gear, prm[P_I_MAX], prm[P_LIM_SMOOTH])
+                    yd[1] = integral_rate(wset, w, slope)
                 else:
-                    volt, _ = input_value(inp, IN_VOLT, t)
+                    vcmd, _ = input_value(inp, IN_VOLT, t)
+                    volt, _ = limited_voltage(vcmd, w, prm[P_R_M], km, gear, prm[P_I_MAX], prm[P_LIM_SMOOTH])
                     wset = w
                     yd[1] = 0.0
                 yd[0] = current_rate(volt, y[0], w, prm[P_R_M], prm[P_L_M], km, gear)

@@ -1,12 +1,36 @@
 """Top drive boundary (paper eqs. 16-17, after Yigit & Christoforou 2006): armature-controlled DC motor
-through a gearbox, driven by a voltage, by the drive's PI speed controller, or by an imposed surface RPM."""
+through a gearbox, driven by a voltage, by the drive's PI speed controller, or by an imposed surface RPM.
+
+The drive's converter limits the armature current (the top drive's torque limit, n K_m I_max at the
+quill): it clamps the voltage over the back-EMF to +-R I_max, so eq. 17 relaxes the current towards a
+value within +-I_max and never beyond. The clamp has smooth (softplus) corners so that CVODE's Newton
+iteration sees a C-infinity right-hand side. The PI speed controller has back-calculation anti-windup.
+"""
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 MODE_VOLTAGE = 0
 MODE_RPM = 1
 MODE_KINEMATIC = 2
+
+
+@njit(cache=True, inline="always")
+def _softplus(x, eps):
+    z = x / eps
+    if z > 30.0:
+        return x
+    if z < -30.0:
+        return eps * np.exp(z)
+    return eps * np.log1p(np.exp(z))
+
+
+@njit(cache=True, inline="always")
+def smooth_clip(x, lim, width):
+    """min(max(x, -lim), lim) with softplus corners of `width` (x's units): exact to 1e-13 relative
+    for |x| < lim - 30 width, within 0.7 width of the sharp clip everywhere."""
+    return x - _softplus(x - lim, width) + _softplus(-x - lim, width)
 
 
 @njit(cache=True, inline="always")
@@ -25,3 +49,35 @@ def quill_torque(current_a, k_m, gear):
 def pi_voltage(w_set, w_quill, e_int, k_m, gear, kp, ki):
     """PI speed controller with back-EMF feed-forward: V = K_m n w_set + Kp (w_set - w) + Ki int(w_set - w)."""
     return k_m * gear * w_set + kp * (w_set - w_quill) + ki * e_int
+
+
+@njit(cache=True, inline="always")
+def _sigmoid(z):
+    if z > 30.0:
+        return 1.0
+    if z < -30.0:
+        return np.exp(z)
+    return 1.0 / (1.0 + np.exp(-z))
+
+
+@njit(cache=True, inline="always")
+def limited_voltage(volt_v, w_quill_rad_s, r_ohm, k_m, gear, i_max_a, smooth):
+    """Converter current limit: the voltage over the back-EMF E = K_m n w is clipped to +-R I_max (corner
+    width `smooth` x R I_max), so the current of eq. 17 settles within +-I_max. i_max_a <= 0: no limit.
+    Returns (applied voltage, d applied / d command): the slope is 1 inside the limit and 0 beyond."""
+    if i_max_a <= 0.0:
+        return volt_v, 1.0
+    emf = k_m * gear * w_quill_rad_s
+    u = volt_v - emf
+    u_lim = r_ohm * i_max_a
+    width = smooth * u_lim
+    slope = 1.0 - _sigmoid((u - u_lim) / width) - _sigmoid((-u - u_lim) / width)
+    return emf + smooth_clip(u, u_lim, width), slope
+
+
+@njit(cache=True, inline="always")
+def integral_rate(w_set, w_quill, limit_slope):
+    """PI integral with conditional-integration anti-windup: d/dt int = (w_set - w) while the current
+    limit is inactive, frozen while it holds (smoothly, through the limit's slope 1..0), so a start from
+    rest accelerates at the torque limit and settles without the overshoot of a wound-up integral."""
+    return (w_set - w_quill) * limit_slope

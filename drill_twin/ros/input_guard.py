@@ -154,6 +154,10 @@ class InputGuard:
         ch = self.channels[name]
         return None if ch.t_rx is None else now_s - ch.t_rx
 
+    def values_in_effect(self) -> dict:
+        """{channel: value} of every commanded channel in effect (to re-apply after a state restore)."""
+        return {ch.name: ch.value for ch in self.channels.values() if ch.value is not None and self._in_effect(ch)}
+
     def any_stale(self) -> bool:
         return any(ch.stale and self._in_effect(ch) for ch in self.channels.values())
 

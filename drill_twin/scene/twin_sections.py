@@ -36,6 +36,9 @@ RIG_FIELDS = [
     Field("speed_kp", "V*s/rad", default=30.0, check="nonneg", attr="speed_kp_v_s_rad",
           doc="PI speed controller, voltage per quill speed error"),
     Field("speed_ki", "V/rad", default=60.0, check="nonneg", attr="speed_ki_v_rad"),
+    Field("torque_limit", "N*m", default=60.0e3, check="nonneg", attr="torque_limit_nm",
+          doc="drive current limit as torque at the quill, n K_m I_max (a ~1000 hp top drive gives 50-70 "
+              "kN m; drillers often set it lower); the motor stalls there. 0: no limit"),
     Field("tracking_time", "s", default=0.01, check="positive", attr="tracking_time_s",
           doc="time constant with which kinematic boundaries follow their setpoint"),
 ]

@@ -1,0 +1,204 @@
+"""Calibrate scene parameters to a bag window: replay the twin with trial parameters and fit them with
+scipy.optimize.least_squares (trust-region reflective) to the measured outputs; report the fit, the
+parameter uncertainty from the Jacobian at the optimum, and write a calibrated scene YAML.
+
+Residuals: for every compared output, (twin - measured) / std(measured) at each frame of the window,
+divided by sqrt(frames x outputs) so that each output weighs the same. Positive parameters are fitted in
+log space (relative steps, positivity kept). The covariance s^2 (J^T J)^-1 assumes independent residuals;
+frame residuals of a smooth signal are correlated, so the report also gives the standard deviations
+inflated by sqrt((1 + rho1) / (1 - rho1)) with rho1 the lag-1 autocorrelation of the residuals.
+"""
+from __future__ import annotations
+
+import datetime
+import json
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from drill_twin.bag.replay import (ReplayOptions, _clean, get_param, load_raw_scene, param_field, prepare,
+                                   replay, set_param)
+from drill_twin.errors import DrillTwinError, InputError
+
+
+@dataclass
+class CalibrationResult:
+    names: list[str]
+    initial: np.ndarray
+    fitted: np.ndarray
+    std: np.ndarray  # white-residual standard deviation (SI)
+    std_corrected: np.ndarray  # inflated for residual autocorrelation
+    correlation: np.ndarray
+    cost_initial: float
+    cost: float
+    nfev: int
+    success: bool
+    message: str
+    outputs: list[str]
+    window: tuple[float, float]
+    metrics_initial: dict
+    metrics: dict
+    raw_scene: dict
+    lag1_autocorrelation: float
+    info: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        params = {}
+        for i, n in enumerate(self.names):
+            f = param_field(n)
+            params[n] = {"unit": f.unit or "", "initial": float(self.initial[i]), "fitted": float(self.fitted[i]),
+                         "std": float(self.std[i]), "std_corrected": float(self.std_corrected[i]),
+                         "rel_std_corrected": float(self.std_corrected[i] / abs(self.fitted[i]))
+                         if self.fitted[i] != 0 else None}
+        return {
+            "window_s": list(self.window), "outputs": self.outputs, "params": params,
+            "correlation": self.correlation.tolist(), "cost_initial": self.cost_initial, "cost": self.cost,
+            "nfev": self.nfev, "success": self.success, "message": self.message,
+            "lag1_autocorrelation": self.lag1_autocorrelation,
+            "metrics_initial": self.metrics_initial, "metrics": self.metrics, **self.info,
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        return json.dumps(_clean(self.summary()), indent=indent)
+
+
+def _positive(name: str, value: float) -> bool:
+    f = param_field(name)
+    return value > 0 and f.check in ("positive", "nonneg", "fraction") or (value > 0 and f.check is None)
+
+
+def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
+              opts: ReplayOptions | None = None, outputs: Sequence[str] | None = None,
+              start: Mapping[str, float] | None = None, bounds: Mapping[str, tuple[float, float]] | None = None,
+              max_nfev: int = 60, diff_step: float = 1e-2, xtol: float = 1e-4, ftol: float = 1e-6,
+              verbose: int = 0) -> CalibrationResult:
+    """Fit `params` (scene paths such as bit_rock.mu_d, model.structural_damping, string[1].shear_modulus)
+    to the bag over `window` (s from the bag start). Start values: `start`, else the scene's."""
+    from scipy.optimize import least_squares
+
+    if not params:
+        raise InputError("give at least one parameter to calibrate (--params NAME ...)")
+    if len(set(params)) != len(params):
+        raise InputError("a parameter is listed twice")
+    raw, source = load_raw_scene(scene)
+    base = replace(opts or ReplayOptions(), window=(float(window[0]), float(window[1])),
+                   outputs=list(outputs) if outputs else None, speed=None)
+    p0 = np.array([float(start[n]) if start and n in start else get_param(raw, n) for n in params])
+    log = np.array([_positive(n, v) for n, v in zip(params, p0)])
+    scale = np.where(log, 1.0, np.where(p0 != 0, np.abs(p0), 1.0))
+
+    def to_p(x):
+        return np.where(log, p0 * np.exp(x), p0 + x * scale)
+
+    lo = np.full(len(params), -np.inf)
+    hi = np.full(len(params), np.inf)
+    for i, n in enumerate(params):
+        if bounds and n in bounds:
+            b0, b1 = bounds[n]
+            if not b0 < b1:
+                raise InputError(f"bounds of {n}: lower {b0:g} must be below upper {b1:g}")
+            if not b0 <= p0[i] <= b1:
+                raise InputError(f"start value {p0[i]:g} of {n} lies outside its bounds {b0:g}:{b1:g}")
+            if log[i]:
+                lo[i] = math.log(b0 / p0[i]) if b0 > 0 else math.log(1e-6)
+                hi[i] = math.log(b1 / p0[i])
+            else:
+                lo[i], hi[i] = (b0 - p0[i]) / scale[i], (b1 - p0[i]) / scale[i]
+        elif log[i]:
+            lo[i], hi[i] = math.log(1e-3), math.log(1e3)  # three decades either way keeps the twin sane
+
+    prepared = prepare(bag, raw, base)
+    first = replay(None, raw, replace(base, params={}), prepared=prepared)
+    outs = [o for o in first.metrics if (not outputs or o in outputs)]
+    if not outs:
+        raise InputError("no output to fit: none of the bag's measured topics overlaps the window")
+    sel = {o: (first.t_s >= base.window[0] - 1e-9) & np.isfinite(first.measured[o]) for o in outs}
+    sd = {o: float(np.std(first.measured[o][sel[o]])) or 1.0 for o in outs}
+    n_res = sum(int(s.sum()) for s in sel.values())
+    if n_res <= len(params):
+        raise InputError(f"window has {n_res} residuals, not more than the {len(params)} parameters")
+    norm = {o: 1.0 / (sd[o] * math.sqrt(n_res)) for o in outs}
+    fail = {"count": 0}
+
+    def residuals(x):
+        p = to_p(x)
+        try:
+            r = replay(None, raw, replace(base, params=dict(zip(params, p.tolist()))), prepared=prepared)
+        except DrillTwinError:
+            fail["count"] += 1
+            return np.full(n_res, 10.0 / math.sqrt(n_res))
+        parts = [(r.outputs[o][sel[o]] - r.measured[o][sel[o]]) * norm[o] for o in outs]
+        return np.concatenate(parts)
+
+    x0 = np.clip(np.zeros(len(params)), lo + 1e-12, hi - 1e-12)
+    r0 = residuals(x0)
+    fit = least_squares(residuals, x0, bounds=(lo, hi), method="trf", diff_step=diff_step, x_scale=1.0,
+                        max_nfev=max_nfev, xtol=xtol, ftol=ftol, verbose=verbose)
+    p = to_p(fit.x)
+    dof = max(n_res - len(params), 1)
+    s2 = 2.0 * fit.cost / dof
+    jac = fit.jac
+    try:
+        cov_x = np.linalg.pinv(jac.T @ jac) * s2
+    except np.linalg.LinAlgError:
+        cov_x = np.full((len(params), len(params)), np.nan)
+    dpdx = np.where(log, p, scale)
+    cov_p = cov_x * np.outer(dpdx, dpdx)
+    std = np.sqrt(np.clip(np.diag(cov_p), 0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov_p / np.outer(std, std)
+    # residual autocorrelation, averaged over the outputs' blocks
+    rho = []
+    k = 0
+    for o in outs:
+        m = int(sel[o].sum())
+        block = fit.fun[k:k + m]
+        k += m
+        if m > 3 and np.std(block) > 0:
+            rho.append(float(np.corrcoef(block[:-1], block[1:])[0, 1]))
+    rho1 = float(np.clip(np.mean(rho), -0.999, 0.999)) if rho else 0.0
+    infl = math.sqrt((1 + rho1) / (1 - rho1)) if rho1 > 0 else 1.0
+    after = replay(None, raw, replace(base, params=dict(zip(params, p.tolist()))), prepared=prepared)
+    out_raw, _ = load_raw_scene(raw)
+    for n, v in zip(params, p):
+        set_param(out_raw, n, float(v))
+    return CalibrationResult(
+        names=list(params), initial=p0, fitted=p, std=std, std_corrected=std * infl, correlation=corr,
+        cost_initial=float(0.5 * np.sum(r0 ** 2)), cost=float(fit.cost), nfev=int(fit.nfev),
+        success=bool(fit.success), message=str(fit.message), outputs=outs, window=base.window,
+        metrics_initial=first.metrics, metrics=after.metrics, raw_scene=out_raw, lag1_autocorrelation=rho1,
+        info={"bag": first.info["bag"], "scene_source": source, "residuals": n_res,
+              "failed_evaluations": fail["count"], "drive": first.info["drive"],
+              "drive_filter": first.info["drive_filter"], "frame_s": first.info["frame_s"],
+              "warmup_s": base.warmup_s},
+    )
+
+
+def write_scene(result: CalibrationResult, path: str | Path, *, note: str = "") -> Path:
+    """Write the calibrated scene as YAML with a header saying what was fitted, to what, and how well."""
+    path = Path(path)
+    lines = [f"# Calibrated by drill-twin calibrate on {Path(result.info.get('bag', '')).name}, window "
+             f"{result.window[0]:g}:{result.window[1]:g} s, outputs {', '.join(result.outputs)}",
+             f"# ({datetime.date.today().isoformat()}; cost {result.cost_initial:.4g} -> {result.cost:.4g}, "
+             f"{result.nfev} evaluations{'' if result.success else ', NOT converged: ' + result.message})"]
+    for i, n in enumerate(result.names):
+        unit = param_field(n).unit or ""
+        unit = "" if unit == "dimensionless" else " " + unit
+        lines.append(f"#   {n} = {result.fitted[i]:.6g} +- {result.std_corrected[i]:.2g}{unit} "
+                     f"(start {result.initial[i]:.6g})")
+    if note:
+        lines += [f"# {line}" for line in note.splitlines()]
+    text = "\n".join(lines) + "\n" + yaml.safe_dump(result.raw_scene, sort_keys=False, width=110)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    return path
+
+
+__all__ = ["calibrate", "CalibrationResult", "write_scene"]

@@ -1,0 +1,566 @@
+"""The ROS 2 node `drill_twin`: rig setpoints in, rig measurements out, one twin frame per period.
+
+Plain rclpy code (Jazzy idioms: parameters declared with descriptors, explicit QoS, a params file in the
+`/drill_twin: ros__parameters:` form); without rclpy it runs unchanged on drill_twin's rclpy-compatible
+layer over Cyclone DDS. Topics, relative to the node (so `/drill_twin/...` by default):
+
+  subscribe  cmd/hook_velocity (Float64, m/s, + down), cmd/motor_voltage (Float64, V: voltage mode),
+             cmd/rpm (Float64, rev/min: speed-controller mode; surface RPM when the scene's top drive is
+             kinematic)
+  publish    hookload (N), surface_torque (N m), bit_rpm (rev/min) as Float64; state (DrillState, header
+             stamped with simulation time), stick_slip (StickSlip), /diagnostics (DiagnosticArray),
+             /clock when real_time is false
+
+The loop sleeps to fixed deadlines (drill_twin.ros.pacing) while spinning the executor, so setpoints that
+arrive before a deadline go into that frame: setpoint-to-output latency is at most one period plus the
+frame's compute time. Setpoints pass drill_twin.ros.input_guard (NaN/inf/limits, timeouts). A solver
+failure is reported as ERROR on /diagnostics, the last good snapshot is restored and the node goes on;
+published stamps stay monotonic (they count frames, not the restored solver time).
+
+Time: with use_sim_time false the stamps are simulation time from 0 and, when real_time is false, /clock
+carries the same time (so nodes with use_sim_time follow the twin). With use_sim_time true and real_time
+true the twin steps in lockstep with an external /clock, stamps = ROS time at the start + simulation time.
+Setpoint timeouts run on the steady clock (the ROS clock under use_sim_time).
+
+Non-finite indicator values are never published: a period that was not found is 0, a severity that is
+undefined (bit at rest all window) is capped at SEVERITY_CAP and the state says full_stick.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+try:
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from drill_twin_msgs.msg import DrillState, StickSlip
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.exceptions import ParameterException
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Float64
+
+    HAVE_RCLPY = True
+except ImportError:
+    from drill_twin.ros import rclpy_compat as rclpy
+    from drill_twin.ros.rclpy_compat.msgs.builtin_interfaces import Time
+    from drill_twin.ros.rclpy_compat.executors import ExternalShutdownException, SingleThreadedExecutor
+    from drill_twin.ros.rclpy_compat.exceptions import ParameterException
+    from drill_twin.ros.rclpy_compat.msgs.diagnostic_msgs import DiagnosticArray, DiagnosticStatus, KeyValue
+    from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState, StickSlip
+    from drill_twin.ros.rclpy_compat.msgs.rcl_interfaces import (
+        FloatingPointRange,
+        IntegerRange,
+        ParameterDescriptor,
+    )
+    from drill_twin.ros.rclpy_compat.msgs.rosgraph_msgs import Clock
+    from drill_twin.ros.rclpy_compat.msgs.std_msgs import Float64
+    from drill_twin.ros.rclpy_compat.node import Node
+    from drill_twin.ros.rclpy_compat.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    def serialize_message(msg) -> bytes:
+        return msg.serialize(use_version_2=False)   # XCDR1 = ROS 2 CDR, equal to rosbags' bytes
+
+    HAVE_RCLPY = False
+
+from drill_twin.errors import ConfigError, DrillTwinError, SolverError
+from drill_twin.ros.input_guard import CHANNELS, LIMIT_ACTIONS, TIMEOUT_ACTIONS, InputGuard
+from drill_twin.ros.pacing import POLICIES, Pacer
+
+NODE_NAME = "drill_twin"
+DEFAULT_SCENE = "config/scenes/stick_slip_vertical_5000m.yaml"
+FIDELITIES = ("axial_torsional",)   # rungs the real-time twin can run (Twin.from_scene)
+SEVERITY_CAP = 1000.0
+STICK_SLIP_STATES = {"none": 0, "mild": 1, "severe": 2, "full_stick": 3}
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+# explicit QoS (the ROS default profile for data; rclcpp's ClockQoS for /clock)
+DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       durability=DurabilityPolicy.VOLATILE)
+
+# private names ("~/"): /drill_twin/... for the default node name and namespace (drill_twin.bag.topics)
+CMD_TOPICS = {"hook_velocity": "~/cmd/hook_velocity", "motor_voltage": "~/cmd/motor_voltage", "rpm": "~/cmd/rpm"}
+UNITS = {"hook_velocity": "m/s", "motor_voltage": "V", "rpm": "rpm"}
+
+FLOAT64 = "std_msgs/msg/Float64"
+TYPENAMES = {"state": "drill_twin_msgs/msg/DrillState", "stick_slip": "drill_twin_msgs/msg/StickSlip",
+             "diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
+
+
+def resolve_scene_path(path: str) -> Path:
+    """A scene path as given (absolute or from the working directory), else inside the installed package
+    share (ament) or the source tree."""
+    p = Path(os.path.expanduser(path))
+    if p.is_absolute() or p.is_file():
+        return p
+    candidates = []
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.append(Path(get_package_share_directory("drill_twin")) / p)
+    except Exception:  # noqa: BLE001 - no ament here
+        pass
+    candidates.append(REPO_ROOT / p)
+    for c in candidates:
+        if c.is_file():
+            return c
+    return p
+
+
+class FrameStepper:
+    """The twin plus failure recovery: snapshots every `snapshot_period_s` of simulation time; when a
+    frame fails (SolverError or any error in the solver) the last good snapshot is restored and the frame
+    yields None. Simulation time for stamps is counted here in integer nanoseconds so it never goes back."""
+
+    def __init__(self, twin, snapshot_period_s: float = 1.0):
+        self.twin = twin
+        self.snapshot_period_s = snapshot_period_s
+        self._initial = twin.snapshot()
+        self._snap = self._initial
+        self.sim_ns = 0
+        self.failures = 0
+        self.restores = 0
+        self.last_error = ""
+        self.last_failure_sim_s: float | None = None
+
+    def step(self, dt_s: float, setpoints: dict | None) -> dict | None:
+        """Advance dt_s; outputs, or None when the frame failed and the last snapshot was restored."""
+        self.sim_ns += int(round(dt_s * 1e9))
+        try:
+            out = self.twin.advance(dt_s, setpoints or None)
+        except Exception as exc:  # noqa: BLE001 - the node must keep serving whatever the solver did
+            self.failures += 1
+            self.last_error = str(exc) if isinstance(exc, SolverError) else f"{type(exc).__name__}: {exc}"
+            self.last_failure_sim_s = self.sim_ns * 1e-9
+            self._recover()
+            return None
+        if self.twin.t - self._snap.t >= self.snapshot_period_s:
+            self._snap = self.twin.snapshot()
+        return out
+
+    def _recover(self) -> None:
+        try:
+            self.twin.restore(self._snap)
+        except Exception:  # noqa: BLE001 - the snapshot itself does not restart: go back to the start
+            self._snap = self._initial
+            self.twin.restore(self._initial)
+        self.restores += 1
+
+
+def _descriptor(description: str, *, lo=None, hi=None, ilo=None, ihi=None, constraints: str = "",
+                read_only: bool = True):
+    d = ParameterDescriptor(description=description, read_only=read_only, additional_constraints=constraints)
+    if lo is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+    if ilo is not None:
+        d.integer_range = [IntegerRange(from_value=int(ilo), to_value=int(ihi), step=1)]
+    return d
+
+
+def _finite(v: float, default: float = 0.0) -> float:
+    v = float(v)
+    return v if math.isfinite(v) else default
+
+
+def _kv(key: str, value) -> "KeyValue":
+    if isinstance(value, float):
+        text = "nan" if math.isnan(value) else f"{value:.6g}"
+    elif value is None:
+        text = ""
+    else:
+        text = str(value)
+    return KeyValue(key=key, value=text)
+
+
+class DrillTwinNode(Node):
+    """Twin, input guard and pacer behind ROS topics; `run()` is the paced loop."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self._declare()
+        p = self._params
+        scene_path = resolve_scene_path(p["scene_file"])
+        from drill_twin.scene import load_scene
+        from drill_twin.twin import Twin
+
+        scene = load_scene(scene_path)
+        fidelity = p["model.fidelity"] or scene.section("model").fidelity
+        if fidelity not in FIDELITIES:
+            raise ConfigError("model.fidelity", f"{fidelity!r}: the real-time node runs {', '.join(FIDELITIES)}")
+        scene.section("model").fidelity = fidelity
+        self.fidelity = fidelity
+        self.scene = scene
+        self.period_s = p["step_period_s"]
+        self.twin = Twin.from_scene(scene, frame_s=self.period_s)
+        self.stepper = FrameStepper(self.twin, p["snapshot_period_s"])
+        kinematic = scene.section("rig").top_drive_mode == "kinematic"
+        self._twin_keys = {"hook_velocity": "hook_velocity_m_s", "motor_voltage": "motor_voltage_v",
+                           "rpm": "surface_rpm" if kinematic else "rpm_setpoint"}
+
+        self.use_sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.real_time = p["real_time"]
+        self.lockstep = self.real_time and self.use_sim_time
+        ros_ns = lambda: self.get_clock().now().nanoseconds  # noqa: E731
+        self._input_clock_ns = ros_ns if self.use_sim_time else time.monotonic_ns
+        self.pacer = Pacer(self.period_s, real_time=self.real_time, policy=p["overrun_policy"],
+                           max_merge_frames=p["max_merge_frames"], warmup_s=p["warmup_s"],
+                           window=max(int(p["stats_window_s"] / self.period_s), 10),
+                           clock_ns=ros_ns if self.lockstep else time.monotonic_ns)
+        self.guard = InputGuard(
+            {ch: tuple(p[f"limits.{ch}"]) for ch in CHANNELS},
+            timeout_s=p["setpoint_timeout_s"], timeout_action=p["timeout_action"],
+            safe={"hook_velocity": p["safe.hook_velocity_m_s"], "motor_voltage": p["safe.motor_voltage_v"],
+                  "rpm": p["safe.rpm"]},
+            ramp_time_s=p["safe.ramp_time_s"], limit_action=p["limit_action"])
+        self._reapply = False
+        self.epoch_ns = 0
+        self.duration_ns = int(round(p["duration_s"] * 1e9))
+        self.frame_id = p["frame_id"]
+
+        # publishers and subscriptions
+        self.pub_hookload = self.create_publisher(Float64, "~/hookload", DATA_QOS)
+        self.pub_torque = self.create_publisher(Float64, "~/surface_torque", DATA_QOS)
+        self.pub_bit_rpm = self.create_publisher(Float64, "~/bit_rpm", DATA_QOS)
+        self.pub_state = self.create_publisher(DrillState, "~/state", DATA_QOS)
+        self.pub_stick_slip = self.create_publisher(StickSlip, "~/stick_slip", DATA_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DATA_QOS)
+        self.pub_clock = None if self.real_time else self.create_publisher(Clock, "/clock", CLOCK_QOS)
+        self.subs = {ch: self.create_subscription(Float64, topic, lambda msg, ch=ch: self._on_cmd(ch, msg),
+                                                  DATA_QOS)
+                     for ch, topic in CMD_TOPICS.items()}
+
+        self.stick_slip_every = max(1, int(round(p["stick_slip_period_s"] / self.period_s)))
+        self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.period_s)))
+        self._next_stick_slip_ns = 0
+        self._next_diag_ns = 0
+        self._diag_mark = (0, 0)          # guard events, solver failures at the last diagnostics
+        self._last_diag_wall = 0.0
+        self._last_output: dict | None = None
+        self._frames_published = 0
+        self._stats_file = p["stats_file"]
+        self.recorder = None
+        if p["recording.path"]:
+            self._open_recording(p["recording.path"])
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self)
+        self.get_logger().info(
+            f"scene {scene.name} ({scene_path}), {self.fidelity} with {self.twin.model.neq} states, step "
+            f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
+            f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}")
+
+    # -- parameters ---------------------------------------------------------------------------------------
+    def _declare(self) -> None:
+        D = _descriptor
+        specs = [
+            ("scene_file", DEFAULT_SCENE, D("scene YAML (absolute, from the working directory, or inside "
+                                            "the package share)")),
+            ("model.fidelity", "", D("model rung; empty: the scene's model.fidelity",
+                                     constraints="axial_torsional")),
+            ("step_period_s", 0.01, D("simulation step and publishing period", lo=1e-4, hi=1.0)),
+            ("real_time", True, D("true: pace frames to the wall clock (or /clock under use_sim_time); "
+                                  "false: as fast as possible and publish /clock")),
+            ("duration_s", 0.0, D("stop after this much simulated time; 0: run until shut down", lo=0.0, hi=1e9)),
+            ("overrun_policy", "fall_behind", D("when frames start late by whole periods: drop them "
+                                                "(fall_behind) or advance several periods in one frame "
+                                                "(merge_frames)", constraints=" | ".join(POLICIES))),
+            ("max_merge_frames", 5, D("merge_frames: most periods one frame may advance", ilo=1, ihi=100)),
+            ("warmup_s", 2.0, D("overruns in the first seconds are counted apart (JIT, caches)", lo=0.0, hi=600.0)),
+            ("stats_window_s", 60.0, D("window of the lateness percentiles in diagnostics", lo=0.1, hi=3600.0)),
+            ("setpoint_timeout_s", 1.0, D("a commanded setpoint older than this is stale; 0: never",
+                                          lo=0.0, hi=3600.0)),
+            ("timeout_action", "hold_last", D("on a stale setpoint: hold the last value or ramp to the safe "
+                                              "value", constraints=" | ".join(TIMEOUT_ACTIONS))),
+            ("safe.hook_velocity_m_s", 0.0, D("ramp_to_safe target of the hook velocity, m/s", lo=-10.0, hi=10.0)),
+            ("safe.motor_voltage_v", 0.0, D("ramp_to_safe target of the motor voltage, V", lo=-5000.0, hi=5000.0)),
+            ("safe.rpm", 0.0, D("ramp_to_safe target of the RPM setpoint", lo=-1000.0, hi=1000.0)),
+            ("safe.ramp_time_s", 5.0, D("time of the ramp from the last value to the safe value", lo=0.0, hi=600.0)),
+            ("limits.hook_velocity_m_s", [-2.0, 2.0], D("accepted [min, max] of cmd/hook_velocity, m/s")),
+            ("limits.motor_voltage_v", [-1000.0, 1000.0], D("accepted [min, max] of cmd/motor_voltage, V")),
+            ("limits.rpm", [-300.0, 300.0], D("accepted [min, max] of cmd/rpm, rev/min")),
+            ("limit_action", "reject", D("out-of-limit setpoints: reject (keep the last good value) or clamp",
+                                         constraints=" | ".join(LIMIT_ACTIONS))),
+            ("recording.path", "", D("record the node's topics to this MCAP file (rosbag2 layout); empty: off")),
+            ("diagnostics_period_s", 1.0, D("period of /diagnostics (simulation time)", lo=0.01, hi=60.0)),
+            ("stick_slip_period_s", 0.5, D("period of stick_slip (simulation time)", lo=0.001, hi=60.0)),
+            ("snapshot_period_s", 1.0, D("good-state snapshots for solver-failure recovery", lo=0.0, hi=600.0)),
+            ("frame_id", "rig", D("header.frame_id of state and stick_slip")),
+            ("stats_file", "", D("write the pacing statistics as JSON here at shutdown; empty: off")),
+        ]
+        self._params = {}
+        for name, default, desc in specs:
+            self._params[name] = self.declare_parameter(name, default, desc).value
+        p = self._params
+        choices = {"overrun_policy": POLICIES, "timeout_action": TIMEOUT_ACTIONS, "limit_action": LIMIT_ACTIONS}
+        for name, allowed in choices.items():
+            if p[name] not in allowed:
+                raise ConfigError(name, f"{p[name]!r} is not one of {', '.join(allowed)}")
+        for ch, key in (("hook_velocity", "limits.hook_velocity_m_s"), ("motor_voltage", "limits.motor_voltage_v"),
+                        ("rpm", "limits.rpm")):
+            v = p[key]
+            if len(v) != 2 or not all(math.isfinite(x) for x in v) or v[0] > v[1]:
+                raise ConfigError(key, f"{list(v)}: expected [min, max] with finite min <= max")
+            p[f"limits.{ch}"] = (float(v[0]), float(v[1]))
+
+    # -- inputs -------------------------------------------------------------------------------------------
+    def _on_cmd(self, channel: str, msg) -> None:
+        result = self.guard.offer(channel, msg.data, self._input_clock_ns() * 1e-9)
+        if result not in ("accepted",):
+            lo, hi = self.guard.channels[channel].lo, self.guard.channels[channel].hi
+            self.get_logger().warning(
+                f"{self.subs[channel].topic_name}: {msg.data!r} {UNITS[channel]} {result.replace('_', ' ')}"
+                f"{'' if result == 'clamped' else ' (rejected)'}; limits [{lo:g}, {hi:g}]",
+                throttle_duration_sec=1.0)
+
+    # -- loop ---------------------------------------------------------------------------------------------
+    def run(self) -> None:
+        """Paced loop until shutdown (or duration_s of simulated time): wait for the deadline while the
+        executor delivers setpoints, then one frame."""
+        ex = self.executor
+        while rclpy.ok():
+            if self.duration_ns and self.stepper.sim_ns >= self.duration_ns:
+                break
+            if not self.pacer.started:
+                if self.lockstep and self.get_clock().now().nanoseconds == 0:
+                    ex.spin_once(timeout_sec=0.1)   # waiting for the first /clock
+                    continue
+                self.pacer.start()
+                self.epoch_ns = self.pacer.t_start_ns if self.lockstep else 0
+            wait = self.pacer.time_to_deadline_s()
+            if wait > 0:
+                ex.spin_once(timeout_sec=wait)
+                continue
+            ex.spin_once(timeout_sec=0.0)          # setpoints that came in at the deadline
+            self._tick()
+
+    def _tick(self) -> None:
+        tick = self.pacer.begin_tick()
+        t_frame_ns = self.epoch_ns + self.stepper.sim_ns        # stamp of the frame start
+        now_in = self._input_clock_ns() * 1e-9
+        changes = self.guard.frame_setpoints(now_in)
+        if self._reapply:   # after a restore, the snapshot's inputs are older than what is in effect
+            changes = self.guard.values_in_effect() | changes
+            self._reapply = False
+        setpoints = {self._twin_keys[ch]: v for ch, v in changes.items()}
+        out = self.stepper.step(tick.dt_s, setpoints)
+        stamp_ns = self.epoch_ns + self.stepper.sim_ns
+        if out is None:
+            self._reapply = True
+            self.get_logger().error(f"solver failure at t={self.stepper.last_failure_sim_s:.3f} s: "
+                                    f"{self.stepper.last_error}; restored the last good state",
+                                    throttle_duration_sec=1.0)
+        else:
+            self._publish_outputs(out, stamp_ns)
+            if self.recorder is not None and changes:
+                self._record_inputs(changes, t_frame_ns)
+        if self.pub_clock is not None:
+            self.pub_clock.publish(Clock(clock=self._time_msg(stamp_ns)))
+        if stamp_ns >= self._next_stick_slip_ns and out is not None:
+            self._publish_stick_slip(stamp_ns)
+            self._next_stick_slip_ns = stamp_ns + self.stick_slip_every * self.pacer.period_ns
+        urgent = (self.guard.events, self.stepper.failures) != self._diag_mark and \
+            time.monotonic() - self._last_diag_wall >= 0.1
+        if stamp_ns >= self._next_diag_ns or urgent:
+            self._publish_diagnostics(stamp_ns)
+            self._next_diag_ns = stamp_ns + self.diag_every * self.pacer.period_ns
+        self.pacer.end_tick()
+
+    # -- publishing -----------------------------------------------------------------------------------------
+    @staticmethod
+    def _time_msg(ns: int):
+        sec, nanosec = divmod(int(ns), 1_000_000_000)
+        return Time(sec=sec, nanosec=nanosec)
+
+    def _publish(self, pub, msg, stamp_ns: int) -> None:
+        pub.publish(msg)
+        if self.recorder is not None:
+            self.recorder.write(pub.topic_name, serialize_message(msg), time.time_ns(), stamp_ns)
+
+    def _publish_outputs(self, out: dict, stamp_ns: int) -> None:
+        self._last_output = out
+        self._frames_published += 1
+        self._publish(self.pub_hookload, Float64(data=float(out["hookload_n"])), stamp_ns)
+        self._publish(self.pub_torque, Float64(data=float(out["surface_torque_nm"])), stamp_ns)
+        self._publish(self.pub_bit_rpm, Float64(data=float(out["bit_rpm"])), stamp_ns)
+        st = DrillState()
+        st.header.stamp = self._time_msg(stamp_ns)
+        st.header.frame_id = self.frame_id
+        for name in ("hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm",
+                     "bit_depth_m", "hole_depth_m", "motor_current_a", "hook_velocity_m_s"):
+            setattr(st, name, float(out[name]))
+        st.hook_position_m = float(out.get("hook_position_m", self.twin.model.z_hook_m))
+        st.rop_m_s = float(out["rop_m_h"]) / 3600.0
+        st.on_bottom = bool(out["wob_n"] > 100.0)
+        st.model = self.fidelity
+        self._publish(self.pub_state, st, stamp_ns)
+
+    def _publish_stick_slip(self, stamp_ns: int) -> None:
+        ind = self.twin.indicators()
+        msg = StickSlip()
+        msg.header.stamp = self._time_msg(stamp_ns)
+        msg.header.frame_id = self.frame_id
+        sev = float(ind.severity)
+        msg.severity = SEVERITY_CAP if sev > SEVERITY_CAP else _finite(sev)
+        msg.state_name = ind.state
+        msg.state = STICK_SLIP_STATES.get(ind.state, 0)
+        msg.period_s = _finite(ind.period_s)
+        msg.stick_fraction = _finite(ind.stick_fraction)
+        msg.bit_bounce_fraction = _finite(ind.bit_bounce_fraction)
+        ss = float(ind.severity_from_torque)
+        msg.surface_severity = SEVERITY_CAP if ss > SEVERITY_CAP else _finite(ss)
+        msg.window_s = _finite(ind.window_s)
+        self._publish(self.pub_stick_slip, msg, stamp_ns)
+
+    def diagnostics(self, stamp_ns: int) -> "DiagnosticArray":
+        """Pacing, solver and input status as a DiagnosticArray (levels OK / WARN / ERROR)."""
+        levels = {0: DiagnosticStatus.OK, 1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR}
+        win = self.pacer.window_rates()
+        rec = self.pacer.recent()
+        summ = self.pacer.summary()
+        warmed = self.pacer.elapsed_s() > self.pacer.warmup_ns * 1e-9
+        pace_level, pace_msg = 0, "keeping up"
+        if not self.real_time:
+            pace_msg = f"as fast as possible, RTF {win['rtf']:.2f}"
+        elif warmed and (win["overruns"] or win["skipped_periods"] or win["rtf"] < 0.95):
+            pace_level = 1
+            pace_msg = (f"falling behind: RTF {win['rtf']:.2f}, {win['overruns']} overruns, "
+                        f"{win['skipped_periods']} periods dropped, {win['merged_periods']} merged")
+        else:
+            pace_msg = f"RTF {win['rtf']:.2f}, load {100 * win['load']:.0f} %, " \
+                       f"p99 lateness {1e3 * rec['lateness_p99_s']:.2f} ms"
+        pacing = DiagnosticStatus(level=levels[pace_level], name=f"{NODE_NAME}: pacing", message=pace_msg,
+                                  hardware_id=NODE_NAME)
+        pacing.values = [
+            _kv("rtf", win["rtf"]), _kv("rtf_total", summ["rtf"]), _kv("load", win["load"]),
+            _kv("load_total", summ["load"]),
+            _kv("lateness_p50_ms", 1e3 * rec["lateness_p50_s"]), _kv("lateness_p99_ms", 1e3 * rec["lateness_p99_s"]),
+            _kv("lateness_max_ms", 1e3 * summ["lateness_max_s"]), _kv("work_p99_ms", 1e3 * rec["work_p99_s"]),
+            _kv("frame_overruns", summ["overruns"]), _kv("frame_overruns_after_warmup", summ["overruns_after_warmup"]),
+            _kv("skipped_periods", summ["skipped_periods"]), _kv("merged_periods", summ["merged_periods"]),
+            _kv("ticks", summ["ticks"]), _kv("sim_time_s", self.stepper.sim_ns * 1e-9),
+            _kv("step_period_s", self.period_s), _kv("real_time", self.real_time),
+            _kv("overrun_policy", self.pacer.policy),
+        ]
+        new_failures = self.stepper.failures - self._diag_mark[1]
+        solver = DiagnosticStatus(level=levels[2 if new_failures else 0], name=f"{NODE_NAME}: solver",
+                                  hardware_id=NODE_NAME,
+                                  message=(f"{new_failures} solver failure(s), restored the last good state: "
+                                           f"{self.stepper.last_error}") if new_failures else "ok")
+        stats = dict(self.twin.stats)
+        solver.values = [_kv(k, v) for k, v in stats.items()] + [
+            _kv("failures", self.stepper.failures), _kv("restores", self.stepper.restores),
+            _kv("last_error", self.stepper.last_error), _kv("fidelity", self.fidelity),
+            _kv("states", self.twin.model.neq)]
+        now_in = self._input_clock_ns() * 1e-9
+        gstat = self.guard.status(now_in)
+        totals = self.guard.totals()
+        new_events = self.guard.events - self._diag_mark[0]
+        stale = [ch for ch, s in gstat.items() if s["stale"]]
+        in_level = 1 if (new_events or stale) else 0
+        parts = []
+        if new_events:
+            parts.append(f"{new_events} bad or timed-out setpoint(s) since the last report "
+                         f"({totals['rejected']} rejected, {totals['clamped']} clamped in total)")
+        if stale:
+            parts.append(f"stale: {', '.join(stale)} ({self.guard.timeout_action})")
+        inputs = DiagnosticStatus(level=levels[in_level], name=f"{NODE_NAME}: inputs", hardware_id=NODE_NAME,
+                                  message="; ".join(parts) if parts else "ok")
+        vals = [_kv(k, v) for k, v in totals.items()]
+        for ch, s in gstat.items():
+            vals += [_kv(f"{ch}.value", s["value"]), _kv(f"{ch}.age_s", s["age_s"]), _kv(f"{ch}.stale", s["stale"]),
+                     _kv(f"{ch}.active", s["active"]), _kv(f"{ch}.accepted", s["accepted"]),
+                     _kv(f"{ch}.clamped", s["clamped"]), _kv(f"{ch}.timeouts", s["timeouts"]),
+                     _kv(f"{ch}.last_rejected", s["last_rejected"])]
+            vals += [_kv(f"{ch}.rejected_{r}", n) for r, n in s["rejected"].items()]
+        vals.append(_kv("timeout_action", self.guard.timeout_action))
+        vals.append(_kv("setpoint_timeout_s", self.guard.timeout_s))
+        inputs.values = vals
+        arr = DiagnosticArray()
+        arr.header.stamp = self._time_msg(stamp_ns)
+        arr.status = [pacing, solver, inputs]
+        self._diag_mark = (self.guard.events, self.stepper.failures)
+        return arr
+
+    def _publish_diagnostics(self, stamp_ns: int) -> None:
+        self._last_diag_wall = time.monotonic()
+        self._publish(self.pub_diag, self.diagnostics(stamp_ns), stamp_ns)
+
+    # -- recording ------------------------------------------------------------------------------------------
+    def _open_recording(self, path: str) -> None:
+        from drill_twin.bag import BagRecorder
+        self.recorder = BagRecorder(path, custom_data={"scene": self.scene.name, "step_period_s": self.period_s})
+        for pub, typename in ((self.pub_hookload, FLOAT64), (self.pub_torque, FLOAT64), (self.pub_bit_rpm, FLOAT64),
+                              (self.pub_state, TYPENAMES["state"]), (self.pub_stick_slip, TYPENAMES["stick_slip"]),
+                              (self.pub_diag, TYPENAMES["diagnostics"])):
+            self.recorder.add_topic(pub.topic_name, typename)
+        for sub in self.subs.values():
+            self.recorder.add_topic(sub.topic_name, FLOAT64)
+
+    def _record_inputs(self, changes: dict, t_frame_ns: int) -> None:
+        """Setpoints as applied (after the guard), stamped with the simulation time of the frame they
+        took effect in: replaying them frame by frame repeats the run."""
+        for ch, v in changes.items():
+            self.recorder.write(self.subs[ch].topic_name, serialize_message(Float64(data=float(v))),
+                                time.time_ns(), t_frame_ns)
+
+    # -- shutdown -----------------------------------------------------------------------------------------
+    def close(self) -> None:
+        """Close the recording and write the stats file (idempotent)."""
+        if self.recorder is not None:
+            try:
+                self.recorder.close()
+            finally:
+                self.recorder = None
+        if self._stats_file:
+            path, self._stats_file = self._stats_file, ""
+            data = {"pacing": self.pacer.summary(), "lateness_s": self.pacer.lateness_samples(),
+                    "work_s": self.pacer.work_samples(), "inputs": self.guard.totals(),
+                    "solver": {**self.twin.stats, "failures": self.stepper.failures,
+                               "restores": self.stepper.restores},
+                    "scene": self.scene.name, "states": int(self.twin.model.neq),
+                    "frames_published": self._frames_published}
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+            Path(path).write_text(json.dumps(data, allow_nan=True) + "\n")
+
+    def destroy_node(self):
+        self.close()
+        try:
+            self.executor.remove_node(self)
+        except Exception:  # noqa: BLE001
+            pass
+        return super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run drill_twin drill_twin_node [--ros-args ...]`: run until SIGINT/SIGTERM (or duration_s)."""
+    rclpy.init(args=args)
+    node = None
+    rc = 0
+    try:
+        node = DrillTwinNode()
+        node.run()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (DrillTwinError, ParameterException) as exc:
+        print(f"drill_twin_node: error: {exc}", file=sys.stderr)
+        rc = 2
+    finally:
+        if node is not None:
+            try:
+                node.destroy_node()
+            except KeyboardInterrupt:
+                node.destroy_node()
+        rclpy.try_shutdown()
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
