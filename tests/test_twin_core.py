@@ -55,7 +55,48 @@ def test_stick_slip_at_low_rpm_with_period_near_first_torsional_period():
     # the limit cycle sits near (a little above) the string's first torsional period
     assert 0.9 * twin.period_estimate_s < ind.period_s < 1.4 * twin.period_estimate_s
     assert ind.period_from_torque_s == pytest.approx(ind.period_s, rel=0.05)
-    assert 0.5 < ind.severity_from_torque / ind.severity < 2.0
+
+
+@pytest.mark.parametrize("rpm, regime", [(40, (0.8, 9.9)), (60, (0.8, 9.9)), (90, (0.2, 9.9)), (180, (0.0, 0.2))])
+def test_surface_only_severity_matches_the_bit_rpm_severity(rpm, regime):
+    """The severity a rig without downhole sensors gets (top-drive RPM and surface torque through the
+    string as a torsional line, indicators.bit_speed_from_surface) against the true one from the model's
+    bit RPM over the same window, which ends one top-to-bit wave time before now: severe stick-slip at
+    40 and 60 rpm, a decaying one at 90 (after the torque-limited start), none at 180 rpm. The crude
+    spring estimate w_top - (dT/dt)/k_t missed by 10-100 % here."""
+    twin = stick_slip_twin(rpm)
+    rec = twin.run(45.0)
+    ind = twin.indicators()
+    t, lag = rec["t_s"], ind.torque_estimate_lag_s
+    assert lag == pytest.approx(twin.model.torsional_wave_time_s(), rel=0.02)
+    win = (t >= t[-1] - lag - ind.window_s - 1e-9) & (t <= t[-1] - lag + 1e-9)
+    bit = rec["bit_rpm"][win]
+    true = (bit.max() - bit.min()) / (2 * bit.mean())
+    assert regime[0] < true < regime[1]
+    if true > 0.2:
+        assert ind.severity_from_torque == pytest.approx(true, rel=0.02)
+    else:
+        assert ind.severity_from_torque == pytest.approx(true, abs=0.01)
+
+
+@pytest.mark.parametrize("rpm, rel", [pytest.param(40, 0.08, marks=pytest.mark.slow), (100, 0.02)])
+def test_surface_only_severity_in_a_deviated_well(rpm, rel):
+    """The same estimate in the ERD build-and-hold well, where wall friction along the string (about 19 of
+    the 20 kN m surface torque) dominates: the line's stages carry the soft-string contact of their nodes.
+    Achieved: 5.5 % off at 40 rpm (friction evaluated at stage-end speed while parts of the string stick),
+    0.1 % at 100 rpm."""
+    sc = scene("erd_build_hold.yaml", rig={"top_drive_mode": "rpm"}, bit_rock={"mu_d": 0.06},
+               model={"initial_state": "on_bottom"}, operation={"wob": "100 kN"},
+               setpoints={"rpm": rpm, "hook_velocity": 0.003})
+    twin = Twin.from_scene(sc)
+    rec = twin.run(45.0)
+    ind = twin.indicators()
+    t, lag = rec["t_s"], ind.torque_estimate_lag_s
+    bit = rec["bit_rpm"][(t >= t[-1] - lag - ind.window_s - 1e-9) & (t <= t[-1] - lag + 1e-9)]
+    true = (bit.max() - bit.min()) / (2 * bit.mean())
+    assert true > 0.8
+    assert rec["surface_torque_nm"].mean() > 10 * rec["bit_torque_nm"].mean()
+    assert ind.severity_from_torque == pytest.approx(true, rel=rel)
 
 
 def test_no_stick_slip_at_high_rpm():
@@ -121,8 +162,8 @@ def cut_scene(length_m, **sections):
 
 
 def test_start_from_rest_at_the_torque_limit():
-    """Off bottom, 0 -> 60 rpm step with a 10 kN m drive limit: the converter holds the current at its limit,
-    so eq. 17 gives I = I_max (1 - exp(-t R/L)) exactly, and the top drive (inertia J) accelerates into the
+    """Off bottom, 0 -> 60 rpm step with a 10 kN m drive limit: the converter's current-limit loop takes over,
+    so eq. 17 gives I = I_max (1 - exp(-t / tau_lim)) exactly, and the top drive (inertia J) accelerates into the
     pipe's torsional impedance Z = sqrt(GJ rho J) (a wave leaving the top, no reflection yet):
     J dw/dt = n K_m I - (Z + c_r) w. The integral of the PI is frozen meanwhile (anti-windup), so the
     drive settles at the setpoint with a small overshoot only."""
@@ -140,15 +181,15 @@ def test_start_from_rest_at_the_torque_limit():
     z = np.sqrt(m.elems[0, K.E_KT] * m.elems[0, K.E_L] * m.segments.polar_inertia_kg_m[0])
     a = (z + p[K.P_C_ROTOR] + m.nodes[0, K.N_CT]) / j_top
     b = t_lim / j_top
-    tau = p[K.P_L_M] / p[K.P_R_M]
+    tau = p[K.P_TAU_LIM]
     t = rec["t_s"]
     w = b / a * (1 - np.exp(-a * t)) - b / (a - 1 / tau) * (np.exp(-t / tau) - np.exp(-a * t))
     sat = w * 30 / np.pi < 0.8 * 60  # well inside the limit, before the drive nears its setpoint
-    assert sat.sum() > 100
+    assert sat.sum() > 80  # about 0.95 s of frames
     np.testing.assert_allclose(rec["top_drive_rpm"][sat], w[sat] * 30 / np.pi, rtol=0.01, atol=0.01)
-    assert rec["top_drive_rpm"].max() < 66.0  # < 10 % overshoot (a wound-up integral gives far more)
+    assert rec["top_drive_rpm"].max() < 63.0  # < 5 % overshoot (a wound-up integral: 97 rpm)
     assert rec["top_drive_rpm"][-100:] == pytest.approx(60.0, abs=1.0)
-    assert abs(twin.y[1]) < 0.01  # the integral did not wind up during the 1.7 s at the limit
+    assert abs(twin.y[1]) < 0.01  # the integral did not wind up during the 1.2 s at the limit
 
 
 def test_thirty_second_stall_with_the_bit_stuck():
@@ -164,7 +205,7 @@ def test_thirty_second_stall_with_the_bit_stuck():
     twin = Twin.from_scene(sc)
     m, p = twin.model, twin.model.prm
     rec = twin.run(40.0)
-    stall = rec["t_s"] > 9.5  # at the limit by then (20 kN m / k_t at 30 rpm: 5.4 s, then L/R = 0.5 s)
+    stall = rec["t_s"] > 9.5  # at the limit by then (20 kN m / k_t at 30 rpm: about 5.4 s)
     assert np.ptp(rec["t_s"][stall]) >= 29.9
     np.testing.assert_allclose(rec["motor_torque_nm"][stall], 20e3, rtol=1e-4)
     np.testing.assert_allclose(rec["motor_current_a"][stall], 20e3 / (p[K.P_K_M] * p[K.P_GEAR]), rtol=1e-4)

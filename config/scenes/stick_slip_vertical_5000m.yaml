@@ -23,6 +23,7 @@ operation:
   block_weight: 350 kN
 rig:
   top_drive_mode: rpm
+  torque_limit: 60 kN*m        # drive current limit at the quill, ~1000 hp top drive (never reached here)
 bit_rock:
   mu_d: 0.06
   lobes: 3

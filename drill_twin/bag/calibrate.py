@@ -74,8 +74,8 @@ def _positive(name: str, value: float) -> bool:
 def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
               opts: ReplayOptions | None = None, outputs: Sequence[str] | None = None,
               start: Mapping[str, float] | None = None, bounds: Mapping[str, tuple[float, float]] | None = None,
-              max_nfev: int = 60, diff_step: float = 1e-2, xtol: float = 1e-4, ftol: float = 1e-6,
-              verbose: int = 0) -> CalibrationResult:
+              max_nfev: int = 60, diff_step: float = 3e-2, xtol: float = 1e-4, ftol: float = 1e-6,
+              restarts: int = 3, verbose: int = 0) -> CalibrationResult:
     """Fit `params` (scene paths such as bit_rock.mu_d, model.structural_damping, string[1].shear_modulus)
     to the bag over `window` (s from the bag start). Start values: `start`, else the scene's."""
     from scipy.optimize import least_squares
@@ -85,14 +85,19 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
     if len(set(params)) != len(params):
         raise InputError("a parameter is listed twice")
     raw, source = load_raw_scene(scene)
-    base = replace(opts or ReplayOptions(), window=(float(window[0]), float(window[1])),
-                   outputs=list(outputs) if outputs else None, speed=None)
+    opts = opts or ReplayOptions()
+    for name, value in opts.params.items():  # fixed overrides become part of the scene
+        set_param(raw, name, value)
+    base = replace(opts, window=(float(window[0]), float(window[1])), params={},
+                   outputs=list(outputs) if outputs else opts.outputs, speed=None)
     p0 = np.array([float(start[n]) if start and n in start else get_param(raw, n) for n in params])
     log = np.array([_positive(n, v) for n, v in zip(params, p0)])
     scale = np.where(log, 1.0, np.where(p0 != 0, np.abs(p0), 1.0))
 
+    # x = 1 + log(p / p0) (log) or 1 + (p - p0) / |p0| (linear): x0 = 1, so the optimiser's relative
+    # finite-difference steps and xtol act as relative changes of the parameters
     def to_p(x):
-        return np.where(log, p0 * np.exp(x), p0 + x * scale)
+        return np.where(log, p0 * np.exp(x - 1.0), p0 + (x - 1.0) * scale)
 
     lo = np.full(len(params), -np.inf)
     hi = np.full(len(params), np.inf)
@@ -104,16 +109,16 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
             if not b0 <= p0[i] <= b1:
                 raise InputError(f"start value {p0[i]:g} of {n} lies outside its bounds {b0:g}:{b1:g}")
             if log[i]:
-                lo[i] = math.log(b0 / p0[i]) if b0 > 0 else math.log(1e-6)
-                hi[i] = math.log(b1 / p0[i])
+                lo[i] = 1.0 + (math.log(b0 / p0[i]) if b0 > 0 else math.log(1e-6))
+                hi[i] = 1.0 + math.log(b1 / p0[i])
             else:
-                lo[i], hi[i] = (b0 - p0[i]) / scale[i], (b1 - p0[i]) / scale[i]
+                lo[i], hi[i] = 1.0 + (b0 - p0[i]) / scale[i], 1.0 + (b1 - p0[i]) / scale[i]
         elif log[i]:
-            lo[i], hi[i] = math.log(1e-3), math.log(1e3)  # three decades either way keeps the twin sane
+            lo[i], hi[i] = 1.0 - math.log(1e3), 1.0 + math.log(1e3)  # three decades either way
 
     prepared = prepare(bag, raw, base)
     first = replay(None, raw, replace(base, params={}), prepared=prepared)
-    outs = [o for o in first.metrics if (not outputs or o in outputs)]
+    outs = [o for o in first.metrics if (not base.outputs or o in base.outputs)]
     if not outs:
         raise InputError("no output to fit: none of the bag's measured topics overlaps the window")
     sel = {o: (first.t_s >= base.window[0] - 1e-9) & np.isfinite(first.measured[o]) for o in outs}
@@ -134,41 +139,69 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
         parts = [(r.outputs[o][sel[o]] - r.measured[o][sel[o]]) * norm[o] for o in outs]
         return np.concatenate(parts)
 
-    x0 = np.clip(np.zeros(len(params)), lo + 1e-12, hi - 1e-12)
+    x0 = np.clip(np.ones(len(params)), lo + 1e-12, hi - 1e-12)
     r0 = residuals(x0)
     fit = least_squares(residuals, x0, bounds=(lo, hi), method="trf", diff_step=diff_step, x_scale=1.0,
                         max_nfev=max_nfev, xtol=xtol, ftol=ftol, verbose=verbose)
+    nfev = int(fit.nfev)
+    # Stick-slip trajectories make the cost rugged at small scales, where the trust region collapses;
+    # a restart from the optimum (fresh trust region and Jacobian) often goes on downhill.
+    for _ in range(restarts):
+        if nfev >= max_nfev:
+            break
+        again = least_squares(residuals, fit.x, bounds=(lo, hi), method="trf", diff_step=diff_step,
+                              x_scale=1.0, max_nfev=max_nfev - nfev, xtol=xtol, ftol=ftol, verbose=verbose)
+        nfev += int(again.nfev)
+        if not again.cost < fit.cost * (1 - 1e-4):
+            break
+        fit = again
     p = to_p(fit.x)
-    dof = max(n_res - len(params), 1)
-    s2 = 2.0 * fit.cost / dof
-    jac = fit.jac
-    try:
-        cov_x = np.linalg.pinv(jac.T @ jac) * s2
-    except np.linalg.LinAlgError:
-        cov_x = np.full((len(params), len(params)), np.nan)
-    dpdx = np.where(log, p, scale)
-    cov_p = cov_x * np.outer(dpdx, dpdx)
-    std = np.sqrt(np.clip(np.diag(cov_p), 0, None))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov_p / np.outer(std, std)
-    # residual autocorrelation, averaged over the outputs' blocks
+    # Jacobian at the optimum by central differences (the optimiser's own is one-sided and, with bounds,
+    # rescaled), with the same relative step
+    jac = np.empty((fit.fun.size, len(params)))
+    for i in range(len(params)):
+        h = np.zeros(len(params))
+        h[i] = diff_step
+        jac[:, i] = (residuals(fit.x + h) - residuals(fit.x - h)) / (2 * diff_step)
+    # Sandwich covariance A^-1 B A^-1 (A = J^T J, B = sum over outputs of s_o^2 J_o^T J_o): outputs are
+    # weighted by 1 / std(measured), not by their noise, so each output's residual variance s_o^2 enters
+    # separately; "corrected" also inflates s_o^2 by (1 + rho_o) / (1 - rho_o), rho_o the lag-1
+    # autocorrelation of that output's residuals.
+    dof_f = max(n_res - len(params), 1) / n_res
+    a_inv = np.linalg.pinv(jac.T @ jac)
+    b_white = np.zeros((len(params), len(params)))
+    b_corr = np.zeros_like(b_white)
     rho = []
     k = 0
     for o in outs:
         m = int(sel[o].sum())
-        block = fit.fun[k:k + m]
+        block, jb = fit.fun[k:k + m], jac[k:k + m]
         k += m
-        if m > 3 and np.std(block) > 0:
-            rho.append(float(np.corrcoef(block[:-1], block[1:])[0, 1]))
-    rho1 = float(np.clip(np.mean(rho), -0.999, 0.999)) if rho else 0.0
-    infl = math.sqrt((1 + rho1) / (1 - rho1)) if rho1 > 0 else 1.0
+        s2 = float(np.mean(block ** 2)) / dof_f
+        r1 = float(np.corrcoef(block[:-1], block[1:])[0, 1]) if m > 3 and np.std(block) > 0 else 0.0
+        rho.append(r1)
+        r1 = min(max(r1, 0.0), 0.999)
+        b_white += s2 * (jb.T @ jb)
+        b_corr += s2 * (1 + r1) / (1 - r1) * (jb.T @ jb)
+    p = to_p(fit.x)
+    dpdx = np.where(log, p, scale)
+
+    def std_of(b):
+        cov = (a_inv @ b @ a_inv) * np.outer(dpdx, dpdx)
+        return cov, np.sqrt(np.clip(np.diag(cov), 0, None))
+
+    cov_p, std = std_of(b_white)
+    _, std_c = std_of(b_corr)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov_p / np.outer(std, std)
+    rho1 = float(np.mean(rho)) if rho else 0.0
     after = replay(None, raw, replace(base, params=dict(zip(params, p.tolist()))), prepared=prepared)
     out_raw, _ = load_raw_scene(raw)
     for n, v in zip(params, p):
         set_param(out_raw, n, float(v))
     return CalibrationResult(
-        names=list(params), initial=p0, fitted=p, std=std, std_corrected=std * infl, correlation=corr,
-        cost_initial=float(0.5 * np.sum(r0 ** 2)), cost=float(fit.cost), nfev=int(fit.nfev),
+        names=list(params), initial=p0, fitted=p, std=std, std_corrected=std_c, correlation=corr,
+        cost_initial=float(0.5 * np.sum(r0 ** 2)), cost=float(fit.cost), nfev=nfev,
         success=bool(fit.success), message=str(fit.message), outputs=outs, window=base.window,
         metrics_initial=first.metrics, metrics=after.metrics, raw_scene=out_raw, lag1_autocorrelation=rho1,
         info={"bag": first.info["bag"], "scene_source": source, "residuals": n_res,

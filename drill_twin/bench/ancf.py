@@ -73,6 +73,7 @@ def exudyn_kernels(ne, repeats):
     exu, mbs, _ = _exu_cable(ne)
     mbs.Assemble()
     ss = exu.SimulationSettings()
+    _no_solution_file(ss)
     ss.linearSolverType = exu.LinearSolverType.EigenSparse
     solver = exu.MainSolverImplicitSecondOrder()
     solver.InitializeSolver(mbs, ss)
@@ -100,6 +101,14 @@ def our_kernels(ne, repeats):
             "coordinates": b.n, "gauss_points": int(b.gs.size)}
 
 
+def _no_solution_file(ss):
+    """Keep Exudyn from writing a solution/ folder into the working directory."""
+    try:
+        ss.solutionSettings.writeSolutionToFile = False
+    except Exception:  # newer name
+        ss.solution.file.write = False
+
+
 def exudyn_cantilever(ne, load=1e-3):
     """Exudyn cable cantilever, unit length, EI = 1, small tip load: tip deflection vs P L^3 / (3 EI)."""
     exu, mbs, nodes = _exu_cable(ne, clamp=True)
@@ -109,7 +118,11 @@ def exudyn_cantilever(ne, load=1e-3):
     mbs.AddLoad(Force(markerNumber=m, loadVector=[0.0, 0.0, -load]))
     mbs.Assemble()
     ss = exu.SimulationSettings()
+    _no_solution_file(ss)
     ss.staticSolver.newton.relativeTolerance = 1e-9
+    # Exudyn's default absolute tolerance (1e-10, force units) lies below the round-off of EA = 1e6 forces
+    # for >= 4 elements, so SolveStatic "failed"; 1e-8 still leaves the tip error at ~1e-7 (its own floor)
+    ss.staticSolver.newton.absoluteTolerance = 1e-8
     ss.staticSolver.verboseMode = 0
     t = time.perf_counter()
     mbs.SolveStatic(ss)
@@ -129,21 +142,25 @@ def accuracy(meshes):
             r = fn()
             rows.append({"case": name, "elements": ne, "code": "drill_twin", "reference": r["reference"],
                          "result": r["ours"], "rel_error": r["rel_error"], "wall_s": time.perf_counter() - t})
+        ref = 1e-3 / 3.0
         try:
             t = time.perf_counter()
             z, _ = exudyn_cantilever(ne)
-            ref = 1e-3 / 3.0
             rows.append({"case": "cantilever_unit", "elements": ne, "code": "exudyn ANCFCable", "reference": ref,
-                         "result": z, "rel_error": abs(z - ref) / ref, "wall_s": time.perf_counter() - t})
-            r = vc._unit_cantilever(ne)
-            r.add_point_force(ne, (0, 0, -1e-3))
-            t = time.perf_counter()
-            res = vc._solve(r)
-            z = -r.node_positions(res.q)[-1, 2]
-            rows.append({"case": "cantilever_unit", "elements": ne, "code": "drill_twin", "reference": ref,
                          "result": z, "rel_error": abs(z - ref) / ref, "wall_s": time.perf_counter() - t})
         except Exception as exc:  # peer failure is reported in the table
             rows.append({"case": "cantilever_unit", "elements": ne, "code": "exudyn ANCFCable", "reference": None,
+                         "result": None, "rel_error": None, "wall_s": None, "error": str(exc)})
+        try:
+            r = vc._unit_cantilever(ne)
+            r.add_point_force(ne, (0, 0, -1e-3))
+            t = time.perf_counter()
+            res = vc._solve(r, atol=1e-9)  # the same absolute floor as Exudyn's (round-off of EA = 1e6 forces)
+            z = -r.node_positions(res.q)[-1, 2]
+            rows.append({"case": "cantilever_unit", "elements": ne, "code": "drill_twin", "reference": ref,
+                         "result": z, "rel_error": abs(z - ref) / ref, "wall_s": time.perf_counter() - t})
+        except Exception as exc:
+            rows.append({"case": "cantilever_unit", "elements": ne, "code": "drill_twin", "reference": None,
                          "result": None, "rel_error": None, "wall_s": None, "error": str(exc)})
     return rows
 

@@ -5,7 +5,11 @@ start from rest through stiction) is cut to each string length; for each length 
 runs with fine segments (2 m pipe, 1 m BHA) at rtol 1e-7, then every (segment length, rtol) pair of the
 sweep runs in 10 ms frames. Error = RMS of the bit-RPM difference to the reference over the last 2/3 of
 the run, divided by the reference's mean bit RPM. Goal: 5000 m, 10 m segments, RTF >= 30 on one core
-with error <= 1 %. Writes twin.json, twin.md and twin.png to --out.
+with error <= 1 %.
+
+Lobed bit: the goal case again with a roller-cone bottom-hole profile (eq. 18, 3 lobes, amplitudes
+--lobes in mm), each against its own reference with the same lobes, to show what the lobes and the bit
+bounce they cause cost in steps and RTF. Writes twin.json, twin.md and twin.png to --out.
 """
 from __future__ import annotations
 
@@ -25,16 +29,20 @@ SCENE = Path(__file__).resolve().parents[2] / "config" / "scenes" / "stick_slip_
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--lengths", default="5000", help="string lengths in m, comma separated (e.g. 1000,3000,6000)")
+    p.add_argument("--lengths", default="1000,3000,5000,6000", help="string lengths in m, comma separated")
     p.add_argument("--segments", default="20,10,5", help="pipe segment lengths in m (BHA: half)")
     p.add_argument("--rtols", default="1e-3,1e-4,1e-5", help="relative tolerances")
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
+    p.add_argument("--lobes", default="0,1,3", help="lobe amplitudes in mm of the lobed-bit case (3 lobes, "
+                   "5000 m, 10 m segments, each rtol); empty: skip")
 
 
-def _scene(length_m: float):
+def _scene(length_m: float, lobe_amplitude_mm: float = 0.0):
     from drill_twin.scene import scene_from_dict
 
     raw = yaml.safe_load(SCENE.read_text())
+    raw["bit_rock"]["lobes"] = 3
+    raw["bit_rock"]["lobe_amplitude"] = f"{lobe_amplitude_mm} mm"
     raw["well"]["total_md"] = f"{length_m} m"
     raw["hole"][0]["bottom"] = f"{min(2000.0, 0.4 * length_m)} m"
     raw["hole"][1]["top"] = raw["hole"][0]["bottom"]
@@ -53,32 +61,45 @@ def _run(scene, duration, segment_m, rtol):
     return rec, wall, twin
 
 
-def measure(lengths, segments, rtols, duration) -> dict:
+def _sweep(length, lobe_mm, segments, rtols, duration, progress=None) -> list[dict]:
+    sc = _scene(length, lobe_mm)
+    ref, ref_wall, ref_twin = _run(sc, duration, 2.0, 1e-7)
+    keep = ref["t_s"] > duration / 3
+    ref_mean = float(np.mean(ref["bit_rpm"][keep]))
+    rows = []
+
+    def row(twin, rec, wall, seg, rtol, reference=False):
+        err = float(np.sqrt(np.mean((rec["bit_rpm"][keep] - ref["bit_rpm"][keep]) ** 2)) / ref_mean)
+        ind = twin.indicators()
+        r = {"length_m": length, "lobe_mm": lobe_mm, "segment_m": seg, "rtol": rtol, "states": twin.model.neq,
+             "rtf": duration / wall, "wall_s": wall, "bit_rpm_err_pct": 100 * err, "severity": ind.severity,
+             "period_s": ind.period_s, "bounce": ind.bit_bounce_fraction, **twin.stats}
+        if reference:
+            r["reference"] = True
+        return r
+
+    for seg in segments:
+        for rtol in rtols:
+            rec, wall, twin = _run(sc, duration, seg, rtol)
+            rows.append(row(twin, rec, wall, seg, rtol))
+            if progress:
+                progress(rows[-1])
+    rows.append(row(ref_twin, ref, ref_wall, 2.0, 1e-7, reference=True))
+    return rows
+
+
+def measure(lengths, segments, rtols, duration, lobes=(), progress=None) -> dict:
     rows = []
     for length in lengths:
-        sc = _scene(length)
-        ref, ref_wall, ref_twin = _run(sc, duration, 2.0, 1e-7)
-        keep = ref["t_s"] > duration / 3
-        ref_mean = float(np.mean(ref["bit_rpm"][keep]))
-        for seg in segments:
-            for rtol in rtols:
-                rec, wall, twin = _run(sc, duration, seg, rtol)
-                err = float(np.sqrt(np.mean((rec["bit_rpm"][keep] - ref["bit_rpm"][keep]) ** 2)) / ref_mean)
-                ind = twin.indicators()
-                rows.append({
-                    "length_m": length, "segment_m": seg, "rtol": rtol, "states": twin.model.neq,
-                    "rtf": duration / wall, "wall_s": wall, "bit_rpm_err_pct": 100 * err,
-                    "severity": ind.severity, "period_s": ind.period_s, **twin.stats,
-                })
-        rows.append({"length_m": length, "segment_m": 2.0, "rtol": 1e-7, "states": ref_twin.model.neq,
-                     "rtf": duration / ref_wall, "wall_s": ref_wall, "bit_rpm_err_pct": 0.0, "reference": True,
-                     "severity": ref_twin.indicators().severity, "period_s": ref_twin.indicators().period_s,
-                     **ref_twin.stats})
+        rows += _sweep(length, 0.0, segments, rtols, duration, progress)
+    lobed = []
+    for mm in lobes:
+        lobed += _sweep(5000.0, mm, [10.0], rtols, duration, progress)
     goal = [r for r in rows if r["length_m"] == 5000 and r["segment_m"] == 10 and not r.get("reference")]
     met = any(r["rtf"] >= GOAL_RTF and r["bit_rpm_err_pct"] <= GOAL_ERR_PCT for r in goal)
     return {"bench": NAME, "duration_s": duration, "machine": platform.processor() or platform.machine(),
             "python": platform.python_version(), "goal": {"rtf": GOAL_RTF, "err_pct": GOAL_ERR_PCT, "met": met},
-            "rows": rows}
+            "rows": rows, "lobed": lobed}
 
 
 def markdown(r: dict) -> str:
@@ -92,6 +113,15 @@ def markdown(r: dict) -> str:
         lines.append(f"| {x['length_m']:g} | {x['segment_m']:g}{tag} | {x['rtol']:.0e} | {x['states']} | {x['rtf']:.1f} | "
                      f"{x['bit_rpm_err_pct']:.3f} | {x['severity']:.2f} | {x['period_s']:.2f} | {x['steps']} | "
                      f"{x['rhs_evals']} | {x['jac_evals']} |")
+    if r.get("lobed"):
+        lines += ["", "## Lobed bit (3 lobes, eq. 18): 5000 m, 10 m segments, each vs its own reference", "",
+                  "| lobe mm | segment m | rtol | RTF | bit-RPM err % | bounce | severity | steps | rhs | jac |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for x in r["lobed"]:
+            tag = " (ref)" if x.get("reference") else ""
+            lines.append(f"| {x['lobe_mm']:g} | {x['segment_m']:g}{tag} | {x['rtol']:.0e} | {x['rtf']:.1f} | "
+                         f"{x['bit_rpm_err_pct']:.3f} | {x['bounce']:.3f} | {x['severity']:.2f} | {x['steps']} | "
+                         f"{x['rhs_evals']} | {x['jac_evals']} |")
     return "\n".join(lines) + "\n"
 
 
@@ -102,11 +132,18 @@ def plot(r: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
-    for length in sorted({x["length_m"] for x in r["rows"]}):
-        for seg in sorted({x["segment_m"] for x in r["rows"] if not x.get("reference")}):
+    markers = "o^sv"
+    lengths = sorted({x["length_m"] for x in r["rows"]})
+    segs = sorted({x["segment_m"] for x in r["rows"] if not x.get("reference")}, reverse=True)
+    for i, length in enumerate(lengths):  # colour: string length; marker: segment length
+        for j, seg in enumerate(segs):
             pts = [x for x in r["rows"] if x["length_m"] == length and x["segment_m"] == seg and not x.get("reference")]
-            ax.plot([max(p["bit_rpm_err_pct"], 1e-4) for p in pts], [p["rtf"] for p in pts], "o-",
-                    label=f"{length:g} m, {seg:g} m segments")
+            ax.plot([max(p["bit_rpm_err_pct"], 1e-4) for p in pts], [p["rtf"] for p in pts],
+                    marker=markers[j % len(markers)], ls="-", color=f"C{i}", label=f"{length:g} m, {seg:g} m segments")
+    for k, mm in enumerate(sorted({x["lobe_mm"] for x in r.get("lobed", [])} - {0.0})):
+        pts = [x for x in r["lobed"] if x["lobe_mm"] == mm and not x.get("reference")]
+        ax.plot([max(p["bit_rpm_err_pct"], 1e-4) for p in pts], [p["rtf"] for p in pts], "D--",
+                color=f"C{len(lengths) + k}", label=f"5000 m, 10 m, lobed bit {mm:g} mm")
     ax.axhline(GOAL_RTF, color="k", ls="--", lw=0.8)
     ax.axvline(GOAL_ERR_PCT, color="k", ls="--", lw=0.8)
     ax.set_xscale("log")
@@ -127,11 +164,18 @@ def run(args) -> int:
         lengths = [float(v) for v in args.lengths.split(",")]
         segments = [float(v) for v in args.segments.split(",")]
         rtols = [float(v) for v in args.rtols.split(",")]
+        lobes = [float(v) for v in args.lobes.split(",") if v.strip()]
     except ValueError as exc:
         raise InputError(f"bad list argument: {exc}") from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    r = measure(lengths, segments, rtols, args.duration)
+    import sys
+
+    def progress(row):
+        print(f"  {row['length_m']:g} m, lobes {row['lobe_mm']:g} mm, {row['segment_m']:g} m, rtol {row['rtol']:.0e}: "
+              f"RTF {row['rtf']:.1f}, err {row['bit_rpm_err_pct']:.3f} %", file=sys.stderr, flush=True)
+
+    r = measure(lengths, segments, rtols, args.duration, lobes, progress)
     (out / "twin.json").write_text(json.dumps(r, indent=2) + "\n")
     (out / "twin.md").write_text(markdown(r))
     plot(r, out / "twin.png")

@@ -15,6 +15,7 @@ BENCHES: dict[str, str] = {
     "twin": "drill_twin.bench.twin",
     "td": "drill_twin.bench.td",
     "ancf": "drill_twin.bench.ancf",
+    "node": "drill_twin.bench.node",
 }
 
 

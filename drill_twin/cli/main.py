@@ -15,6 +15,9 @@ SUBCOMMAND_MODULES = [
     "drill_twin.cli.bench",
     "drill_twin.cli.simulate",
     "drill_twin.cli.verify",
+    "drill_twin.cli.replay",
+    "drill_twin.cli.calibrate",
+    "drill_twin.cli.node",
 ]
 
 

@@ -125,6 +125,37 @@ class AncfBeam:
         q[:, 4:] = T
         return cls(q.ravel(), L, EA, EI, GJ, rho_a, rho_j, **kw)
 
+    @classmethod
+    def from_scene(cls, scene, max_element_m=10.0, bha_element_m=None, *, clamp_top=True, weight=True,
+                   rotary_inertia=True, n_gauss=4):
+        """The scene's string hanging from the surface (no wellbore contact yet): one element per segment of
+        drill_twin.string.discretise (element length per section, BHA finer), nodes on the well path
+        (drill_twin.well.WellPath, x north, y east, z down) at the segments' MDs with the path's tangents,
+        section properties per segment (EA, EI, GJ, linear mass, polar inertia rho J; bending rotary inertia
+        rho J / 2 of a round section if rotary_inertia), buoyed weight along +z, top node clamped.
+        The stress-free shape is the path itself (straight in a vertical well; pre-curved elsewhere until
+        the wellbore contact issue holds a straight pipe in a curved hole). Returns (beam, segments)."""
+        from drill_twin.string import discretise
+        from drill_twin.well import WellPath
+
+        segs = discretise(scene, max_element_m, bha_element_m)
+        path = WellPath.from_spec(scene.well)
+        md = segs.nodes_md_m
+        if md[-1] > path.total_md_m + 1e-6:
+            raise ConfigError("operation.bit_depth", f"bit at {md[-1]:g} m MD is below the well's "
+                              f"total MD {path.total_md_m:g} m")
+        P = np.asarray(path.position(md), dtype=float)
+        T = np.asarray(path.tangent(md), dtype=float)
+        beam = cls.from_curve(P, T, segs.ea_n, segs.ei_nm2, segs.gj_nm2, segs.linear_mass_kg_m,
+                              segs.polar_inertia_kg_m, arc_lengths=segs.length_m,
+                              rho_i=0.5 * segs.polar_inertia_kg_m if rotary_inertia else 0.0, t0=T[0],
+                              n_gauss=n_gauss)
+        if weight:
+            beam.add_weight(segs.buoyed_weight_n_m, (0.0, 0.0, 1.0))
+        if clamp_top:
+            beam.clamp(0)
+        return beam, segs
+
     # ---- indices and boundary conditions ---------------------------------------------------------
     def dof(self, node, what):
         """Index of a coordinate of a node: what in x, y, z, theta, dx, dy, dz."""
@@ -308,6 +339,18 @@ class AncfBeam:
     def damping_band(self):
         _, K = self.internal_force_jacobian(self.q_ref)
         return self.alpha_m * self.mass_band() + self.beta_k * K
+
+    def relaxation_mass(self, q=None, dt=1.0, safety=1.1):
+        """Fictitious diagonal mass for dynamic relaxation (drill_twin.solve.statics.dynamic_relaxation):
+        Gershgorin row sums of the tangent stiffness at q, m_i = safety dt^2 / 4 sum_j |K_ij| (central
+        differences stable for omega dt < 2), made isotropic per node (the largest of the x, y, z rows for
+        all three, likewise for the slope rows) so that it stays stable when the string rotates and the axial
+        stiffness EA turns into rows that carried only bending stiffness EI at q_ref."""
+        _, ab = self.internal_force_jacobian(self.q_ref if q is None else q)
+        rows = np.abs(ab).sum(axis=0).reshape(self.nn, NDOF_NODE)
+        rows[:, 0:3] = rows[:, 0:3].max(axis=1, keepdims=True)
+        rows[:, 4:7] = rows[:, 4:7].max(axis=1, keepdims=True)
+        return safety * 0.25 * dt * dt * np.maximum(rows.ravel(), 1e-300)
 
     def kinetic_energy(self, v):
         y = np.empty(self.n)

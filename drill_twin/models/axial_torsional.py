@@ -65,6 +65,7 @@ def default_prm() -> np.ndarray:
     p[K.P_BIT_ON] = 1.0
     p[K.P_I_MAX] = 60e3 / (6.0 * 7.2)  # 60 kN m at the quill
     p[K.P_LIM_SMOOTH] = 0.02
+    p[K.P_TAU_LIM] = 0.02
     return p
 
 
@@ -233,6 +234,45 @@ class AxialTorsionalModel:
         j_el[0] = 0.5 * (self.nodes[1, K.N_J]) + 0.5 * (self.nodes[0, K.N_J] - self.prm[K.P_J_TD])
         return float(np.sum(np.sqrt(j_el / self.elems[:, K.E_KT])))
 
+    def torsional_stages(self, n_stages: int = 8) -> dict:
+        """The string as a torsional transmission line for the surface-only bit-speed estimate: stages top
+        down, each a lossless uniform pipe (impedance Z = sqrt(GJ rho J), N m s/rad; wave time tau, s)
+        ending in the lumped mud damping (N m s/rad) and wall-contact data of its nodes. Stages break at
+        every change of Z and are at most 1/n_stages of the total wave time, so the damping stays
+        distributed. From the string's design, as a rig's own string model would be."""
+        el, nd = self.elems, self.nodes
+        j_per_m = self.segments.polar_inertia_kg_m if hasattr(self, "segments") else None
+        if j_per_m is None:  # a hand-built model: the per-length inertia from the lumped nodes
+            j_per_m = 0.5 * (nd[:-1, K.N_J] + nd[1:, K.N_J]) / el[:, K.E_L]
+            j_per_m[0] = (0.5 * nd[1, K.N_J] + (nd[0, K.N_J] - self.prm[K.P_J_TD])) / el[0, K.E_L]
+        gj = el[:, K.E_KT] * el[:, K.E_L]
+        z_el = np.sqrt(gj * j_per_m)
+        tau_el = el[:, K.E_L] * np.sqrt(j_per_m / gj)
+        tau_max = tau_el.sum() / max(int(n_stages), 1) * (1 + 1e-9)
+        z, tau, c, fn_r, mu_k, mu_s, r = [], [], [], [], [], [], []
+        for e in range(self.n_el):
+            new_stage = not z or abs(z[-1] - z_el[e]) > 1e-9 * z_el[e] or tau[-1] + tau_el[e] > tau_max
+            if new_stage:
+                z.append(z_el[e]), tau.append(0.0), c.append(0.0), fn_r.append(0.0)
+                mu_k.append(0.0), mu_s.append(0.0), r.append(0.0)
+            i = e + 1  # the element's lower node
+            tau[-1] += tau_el[e]
+            c[-1] += nd[i, K.N_CT]
+            f = nd[i, K.N_FN]
+            fn_r[-1] += f * nd[i, K.N_R]
+            mu_k[-1] += f * nd[i, K.N_R] * nd[i, K.N_MUK]
+            mu_s[-1] += f * nd[i, K.N_R] * nd[i, K.N_MUS]
+            r[-1] += f * nd[i, K.N_R] ** 2
+        fn_r, mu_k, mu_s, r = map(np.asarray, (fn_r, mu_k, mu_s, r))
+        safe = np.where(fn_r > 0, fn_r, 1.0)
+        return {
+            "z": np.asarray(z), "tau_s": np.asarray(tau), "damping": np.asarray(c),
+            "fn_r": fn_r, "mu_k": mu_k / safe, "mu_s": mu_s / safe, "r_m": r / safe,
+            "top_damping": float(nd[0, K.N_CT]), "top_fn_r": float(nd[0, K.N_FN] * nd[0, K.N_R]),
+            "top_mu_k": float(nd[0, K.N_MUK]), "top_mu_s": float(nd[0, K.N_MUS]), "top_r_m": float(nd[0, K.N_R]),
+            "eps_m_s": float(self.prm[K.P_FRIC_EPS]), "v_stribeck_m_s": float(self.prm[K.P_V_STRIBECK]),
+        }
+
     def torsional_stiffness_nm_rad(self) -> float:
         return 1.0 / float(np.sum(1.0 / self.elems[:, K.E_KT]))
 
@@ -309,6 +349,7 @@ class AxialTorsionalModel:
         p[K.P_KP] = rig.speed_kp_v_s_rad
         p[K.P_KI] = rig.speed_ki_v_rad
         p[K.P_I_MAX] = rig.torque_limit_nm / (rig.gear_ratio * rig.motor_constant_nm_a) if rig.torque_limit_nm else 0.0
+        p[K.P_TAU_LIM] = rig.current_limit_time_s
         p[K.P_K_C] = br.contact_stiffness_n_m
         p[K.P_C_C] = br.contact_damping_n_s_m
         p[K.P_EPS_C] = br.contact_smoothing_m

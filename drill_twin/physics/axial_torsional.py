@@ -16,6 +16,9 @@ Wall friction from the soft-string normal force N_i (per node, N) acts against t
 velocity (v, r w): magnitude mu(|slip|) N_i |slip| / sqrt(|slip|^2 + eps^2), with
 mu = mu_k + (mu_s - mu_k) exp(-|slip| / v_s); so rotation turns most of the friction into torque and
 axial drag falls as v / (r w), as on a rig.
+
+Top drive (drill_twin.physics.top_drive): eq. 17 with the converter's smooth current limit (torque limit
+n K_m I_max) in voltage and RPM modes, the PI speed controller with conditional-integration anti-windup.
 """
 from __future__ import annotations
 
@@ -28,6 +31,30 @@ from drill_twin.physics.hoist import line_force
 from drill_twin.physics.top_drive import MODE_KINEMATIC as TD_KINEMATIC
 from drill_twin.physics.top_drive import MODE_RPM as TD_RPM
 from drill_twin.physics.top_drive import current_rate, integral_rate, limited_voltage, pi_voltage, quill_torque
+
+
+def _drop_stale_cache() -> None:
+    """numba's on-disk cache keys a kernel on the hash of THIS file only, yet the kernels inline functions
+    from bit_rock, hoist and top_drive: after an edit there the cached kernels would run the old code.
+    Keep a hash of those files beside the cache and drop this module's cache index when it changes."""
+    import hashlib
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256(b"".join((here / f).read_bytes() for f in ("bit_rock.py", "hoist.py", "top_drive.py")))
+    stamp = here / "__pycache__" / "axial_torsional.deps"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest.hexdigest():
+            return
+        for index in (here / "__pycache__").glob("axial_torsional.*.nbi"):
+            index.unlink(missing_ok=True)
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(digest.hexdigest())
+    except OSError:  # read-only install: nothing cached there either
+        pass
+
+
+_drop_stale_cache()
 
 # --- node property columns (nodes array, shape (n+1, N_COLS)) ---
 N_M = 0  # axial mass, kg (node 0 includes the block, fluid added mass included)
@@ -80,8 +107,9 @@ P_M_BLOCK = 28
 P_W_BLOCK = 29
 P_J_TD = 30
 P_I_MAX = 31  # armature current limit, A (the top drive's torque limit / (n K_m)); <= 0: none
-P_LIM_SMOOTH = 32  # corner width of the smooth current limit, fraction of R I_max
-P_COLS = 33
+P_LIM_SMOOTH = 32  # corner width of the smooth current limit, fraction of (R + K_c) I_max volts
+P_TAU_LIM = 33  # time constant of the current-limit loop, s
+P_COLS = 34
 # --- inputs (inp): 4 inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
 IN_V_HOOK = 0
 IN_VOLT = 1
@@ -200,11 +228,13 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
                 if mode == TD_RPM:
                     wset, _ = input_value(inp, IN_W_SET, t)
                     vcmd = pi_voltage(wset, w, y[1], km, gear, prm[P_KP], prm[P_KI])
-                    volt, slope = limited_voltage(vcmd, w, prm[P_R_M], km, gear, prm[P_I_MAX], prm[P_LIM_SMOOTH])
+                    volt, slope = limited_voltage(vcmd, y[0], w, prm[P_R_M], prm[P_L_M], km, gear, prm[P_I_MAX],
+                                                  prm[P_TAU_LIM], prm[P_LIM_SMOOTH])
                     yd[1] = integral_rate(wset, w, slope)
                 else:
                     vcmd, _ = input_value(inp, IN_VOLT, t)
-                    volt, _ = limited_voltage(vcmd, w, prm[P_R_M], km, gear, prm[P_I_MAX], prm[P_LIM_SMOOTH])
+                    volt, _ = limited_voltage(vcmd, y[0], w, prm[P_R_M], prm[P_L_M], km, gear, prm[P_I_MAX],
+                                              prm[P_TAU_LIM], prm[P_LIM_SMOOTH])
                     wset = w
                     yd[1] = 0.0
                 yd[0] = current_rate(volt, y[0], w, prm[P_R_M], prm[P_L_M], km, gear)

@@ -2,9 +2,10 @@
 through a gearbox, driven by a voltage, by the drive's PI speed controller, or by an imposed surface RPM.
 
 The drive's converter limits the armature current (the top drive's torque limit, n K_m I_max at the
-quill): it clamps the voltage over the back-EMF to +-R I_max, so eq. 17 relaxes the current towards a
-value within +-I_max and never beyond. The clamp has smooth (softplus) corners so that CVODE's Newton
-iteration sees a C-infinity right-hand side. The PI speed controller has back-calculation anti-windup.
+quill): a current-limit loop overrides the voltage command whenever it would drive |I| past I_max and
+holds the current there (time constant tau_lim); inside the limit eq. 17 runs as published. The override
+has smooth (softplus) corners so that CVODE's Newton iteration sees a C-infinity right-hand side. The PI
+speed controller stops integrating while the limit holds (conditional-integration anti-windup).
 """
 from __future__ import annotations
 
@@ -61,18 +62,24 @@ def _sigmoid(z):
 
 
 @njit(cache=True, inline="always")
-def limited_voltage(volt_v, w_quill_rad_s, r_ohm, k_m, gear, i_max_a, smooth):
-    """Converter current limit: the voltage over the back-EMF E = K_m n w is clipped to +-R I_max (corner
-    width `smooth` x R I_max), so the current of eq. 17 settles within +-I_max. i_max_a <= 0: no limit.
-    Returns (applied voltage, d applied / d command): the slope is 1 inside the limit and 0 beyond."""
+def limited_voltage(volt_v, current_a, w_quill_rad_s, r_ohm, l_h, k_m, gear, i_max_a, tau_lim_s, smooth):
+    """Converter current limit as an override of the voltage command (eq. 17 untouched inside the limit):
+    V = min(max(V_cmd, V_lo), V_hi), V_hi/lo = E +- R I_max + K_c (+-I_max - I), E = K_m n w, with the
+    limiter gain K_c = L / tau_lim - R, so at the limit L dI/dt = (R + K_c)(+-I_max - I) and the current
+    settles on +-I_max within tau_lim. Smooth min/max (softplus corners of `smooth` x (R + K_c) I_max volts).
+    Returns (applied voltage, dV/dV_cmd): the slope is 1 inside the limit and 0 while it holds.
+    i_max_a <= 0: no limit."""
     if i_max_a <= 0.0:
         return volt_v, 1.0
+    k_c = max(l_h / tau_lim_s - r_ohm, 0.0)
     emf = k_m * gear * w_quill_rad_s
-    u = volt_v - emf
-    u_lim = r_ohm * i_max_a
-    width = smooth * u_lim
-    slope = 1.0 - _sigmoid((u - u_lim) / width) - _sigmoid((-u - u_lim) / width)
-    return emf + smooth_clip(u, u_lim, width), slope
+    v_hi = emf + r_ohm * i_max_a + k_c * (i_max_a - current_a)
+    v_lo = emf - r_ohm * i_max_a - k_c * (i_max_a + current_a)
+    width = smooth * (r_ohm + k_c) * i_max_a
+    over = (volt_v - v_hi) / width
+    under = (v_lo - volt_v) / width
+    v = volt_v - _softplus(volt_v - v_hi, width) + _softplus(v_lo - volt_v, width)
+    return v, 1.0 - _sigmoid(over) - _sigmoid(under)
 
 
 @njit(cache=True, inline="always")

@@ -27,11 +27,13 @@ undefined (bit at rest all window) is capped at SEVERITY_CAP and the state says 
 """
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 try:
@@ -201,6 +203,7 @@ class DrillTwinNode(Node):
         self.scene = scene
         self.period_s = p["step_period_s"]
         self.twin = Twin.from_scene(scene, frame_s=self.period_s)
+        self._warm_up_solver()
         self.stepper = FrameStepper(self.twin, p["snapshot_period_s"])
         kinematic = scene.section("rig").top_drive_mode == "kinematic"
         self._twin_keys = {"hook_velocity": "hook_velocity_m_s", "motor_voltage": "motor_voltage_v",
@@ -241,6 +244,9 @@ class DrillTwinNode(Node):
         self.stick_slip_every = max(1, int(round(p["stick_slip_period_s"] / self.period_s)))
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.period_s)))
         self._next_stick_slip_ns = 0
+        self._workers = ThreadPoolExecutor(max_workers=1, thread_name_prefix="stick_slip")
+        self._indicator_job = None
+        self._indicator_stamp_ns = 0
         self._next_diag_ns = 0
         self._diag_mark = (0, 0)          # guard events, solver failures at the last diagnostics
         self._last_diag_wall = 0.0
@@ -256,6 +262,18 @@ class DrillTwinNode(Node):
             f"scene {scene.name} ({scene_path}), {self.fidelity} with {self.twin.model.neq} states, step "
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
             f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}")
+
+    def _warm_up_solver(self) -> None:
+        """Two throwaway frames (one with a setpoint step), then back to the start: loads the numba caches
+        and first Jacobians before the first deadline. The restored twin steps bit for bit like a fresh one."""
+        snap = self.twin.snapshot()
+        sp = self.twin.setpoints()
+        try:
+            self.twin.advance(self.period_s)
+            self.twin.advance(self.period_s, {"hook_velocity_m_s": sp["hook_velocity_m_s"] + 1e-4})
+        except DrillTwinError:
+            pass                                    # the real first frame will report it
+        self.twin.restore(snap)
 
     # -- parameters ---------------------------------------------------------------------------------------
     def _declare(self) -> None:
@@ -332,6 +350,10 @@ class DrillTwinNode(Node):
                 if self.lockstep and self.get_clock().now().nanoseconds == 0:
                     ex.spin_once(timeout_sec=0.1)   # waiting for the first /clock
                     continue
+                gc.collect()
+                gc.freeze()     # set-up objects (numba, scipy, the scene) out of the collector's scans
+                if self.real_time:   # the indicator worker hands the GIL back within 0.1 ms
+                    sys.setswitchinterval(min(sys.getswitchinterval(), 1e-4))
                 self.pacer.start()
                 self.epoch_ns = self.pacer.t_start_ns if self.lockstep else 0
             wait = self.pacer.time_to_deadline_s()
@@ -363,14 +385,13 @@ class DrillTwinNode(Node):
                 self._record_inputs(changes, t_frame_ns)
         if self.pub_clock is not None:
             self.pub_clock.publish(Clock(clock=self._time_msg(stamp_ns)))
-        if stamp_ns >= self._next_stick_slip_ns and out is not None:
-            self._publish_stick_slip(stamp_ns)
-            self._next_stick_slip_ns = stamp_ns + self.stick_slip_every * self.pacer.period_ns
         urgent = (self.guard.events, self.stepper.failures) != self._diag_mark and \
             time.monotonic() - self._last_diag_wall >= 0.1
         if stamp_ns >= self._next_diag_ns or urgent:
             self._publish_diagnostics(stamp_ns)
             self._next_diag_ns = stamp_ns + self.diag_every * self.pacer.period_ns
+        # last: a new indicator job then runs in the slack after this frame's work
+        self._stick_slip(stamp_ns, due=out is not None and stamp_ns >= self._next_stick_slip_ns)
         self.pacer.end_tick()
 
     # -- publishing -----------------------------------------------------------------------------------------
@@ -402,8 +423,27 @@ class DrillTwinNode(Node):
         st.model = self.fidelity
         self._publish(self.pub_state, st, stamp_ns)
 
-    def _publish_stick_slip(self, stamp_ns: int) -> None:
-        ind = self.twin.indicators()
+    def _stick_slip(self, stamp_ns: int, due: bool) -> None:
+        """Stick-slip indicators every stick_slip_period_s. They cost milliseconds (a window of samples),
+        so in real time they are evaluated in a worker thread while the loop waits for its deadlines and
+        published, stamped with the window's end, at the first frame after they are ready."""
+        fut = self._indicator_job
+        if fut is not None and fut.done():
+            self._indicator_job = None
+            try:
+                self._publish_stick_slip(fut.result(), self._indicator_stamp_ns)
+            except Exception as exc:  # noqa: BLE001 - a bad window must not stop the node
+                self.get_logger().error(f"stick-slip indicators failed: {exc}", throttle_duration_sec=5.0)
+        if not due:
+            return
+        self._next_stick_slip_ns = stamp_ns + self.stick_slip_every * self.pacer.period_ns
+        if not self.real_time:
+            self._publish_stick_slip(self.twin.indicators(), stamp_ns)
+        elif self._indicator_job is None:          # still busy with the previous window: skip this one
+            self._indicator_stamp_ns = stamp_ns
+            self._indicator_job = self._workers.submit(self.twin.indicators)
+
+    def _publish_stick_slip(self, ind, stamp_ns: int) -> None:
         msg = StickSlip()
         msg.header.stamp = self._time_msg(stamp_ns)
         msg.header.frame_id = self.frame_id
@@ -513,7 +553,8 @@ class DrillTwinNode(Node):
 
     # -- shutdown -----------------------------------------------------------------------------------------
     def close(self) -> None:
-        """Close the recording and write the stats file (idempotent)."""
+        """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
+        self._workers.shutdown(wait=True, cancel_futures=True)
         if self.recorder is not None:
             try:
                 self.recorder.close()
@@ -539,8 +580,9 @@ class DrillTwinNode(Node):
         return super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> int:
-    """`ros2 run drill_twin drill_twin_node [--ros-args ...]`: run until SIGINT/SIGTERM (or duration_s)."""
+def main(args: list[str] | None = None, prog: str = "drill_twin_node") -> int:
+    """`ros2 run drill_twin drill_twin_node [--ros-args ...]`: run until SIGINT/SIGTERM (or duration_s).
+    Returns the exit status: 0, or 2 after a one-line error (scene, parameters)."""
     rclpy.init(args=args)
     node = None
     rc = 0
@@ -550,7 +592,7 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (DrillTwinError, ParameterException) as exc:
-        print(f"drill_twin_node: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         rc = 2
     finally:
         if node is not None:

@@ -79,6 +79,7 @@ class Pacer:
         self._work.clear()
         self._hist[:] = 0
         self._window_mark = None
+        self._warm_mark = None
 
     def start(self, now_ns: int | None = None) -> None:
         """First deadline one period from now (the first frame covers [0, period])."""
@@ -132,6 +133,8 @@ class Pacer:
         self.max_work_s = max(self.max_work_s, work * 1e-9)
         self.sim_advanced_ns += self._current.periods * self.period_ns
         self.ticks += 1
+        if self._warm_mark is None and now - self.t_start_ns >= self.warmup_ns:
+            self._warm_mark = (now, self.sim_advanced_ns, self.busy_ns)
         overrun = False
         if self.real_time:
             self.deadline_ns += self.period_ns
@@ -150,15 +153,23 @@ class Pacer:
         return (now - self.t_start_ns) * 1e-9
 
     def summary(self, now_ns: int | None = None) -> dict:
-        """Whole-run numbers: RTF = simulated / elapsed time, load = busy / elapsed time, lateness
+        """Whole-run numbers (and RTF, load after warm-up): RTF = simulated / elapsed time, load = busy /
+        elapsed time, lateness
         percentiles (0.1 ms resolution) from the run histogram, overruns, merged and skipped periods."""
-        elapsed = self.elapsed_s(now_ns)
+        now = self.clock_ns() if now_ns is None else int(now_ns)
+        elapsed = self.elapsed_s(now)
         pct = self.histogram_percentiles((50, 90, 99, 99.9))
+        rtf_w = load_w = float("nan")
+        if self._warm_mark is not None and now > self._warm_mark[0]:
+            t_w, sim_w, busy_w = self._warm_mark
+            rtf_w = (self.sim_advanced_ns - sim_w) / (now - t_w)
+            load_w = (self.busy_ns - busy_w) / (now - t_w)
         return {
             "ticks": self.ticks, "period_s": self.period_s, "policy": self.policy, "real_time": self.real_time,
             "elapsed_s": elapsed, "sim_time_s": self.sim_advanced_ns * 1e-9,
             "rtf": self.sim_advanced_ns * 1e-9 / elapsed if elapsed > 0 else float("nan"),
             "load": self.busy_ns * 1e-9 / elapsed if elapsed > 0 else float("nan"),
+            "rtf_after_warmup": rtf_w, "load_after_warmup": load_w,
             "lateness_p50_s": pct[0], "lateness_p90_s": pct[1], "lateness_p99_s": pct[2],
             "lateness_p999_s": pct[3], "lateness_max_s": self.max_lateness_s,
             "work_max_s": self.max_work_s,

@@ -39,6 +39,8 @@ RIG_FIELDS = [
     Field("torque_limit", "N*m", default=60.0e3, check="nonneg", attr="torque_limit_nm",
           doc="drive current limit as torque at the quill, n K_m I_max (a ~1000 hp top drive gives 50-70 "
               "kN m; drillers often set it lower); the motor stalls there. 0: no limit"),
+    Field("current_limit_time", "s", default=0.02, check="positive", attr="current_limit_time_s",
+          doc="time constant with which the converter's current-limit loop holds the current at its limit"),
     Field("tracking_time", "s", default=0.01, check="positive", attr="tracking_time_s",
           doc="time constant with which kinematic boundaries follow their setpoint"),
 ]

@@ -93,14 +93,20 @@ def newton_load_stepping(residual: Callable, jacobian: Callable, solve: Callable
 
 
 def dynamic_relaxation(residual: Callable, q0, mass, *, dt=1.0, damping="kinetic", zeta=0.01, omega=None,
-                       rtol=1e-8, atol=0.0, r_scale=None, max_steps=200000, free=None):
+                       rtol=1e-8, atol=0.0, r_scale=None, max_steps=200000, free=None, mass_update=None):
     """Dynamic relaxation: integrate mass q'' + c mass q' + residual(q) = 0 (central differences) to rest.
 
-    mass: positive diagonal fictitious mass (for stability choose mass_i >= dt^2/4 sum_j |K_ij|).
+    mass: positive diagonal fictitious mass (for stability choose mass_i >= dt^2/4 sum_j |K_ij|, see
+    gershgorin_mass or AncfBeam.relaxation_mass, which is isotropic per node and so stays stable when the
+    string rotates). mass_update(q) -> new mass: called at every kinetic-damping restart (from rest), for
+    loads that raise the tangent stiffness well above the one the mass was sized on.
+    The paper's viscous variant (damping ratio zeta = 0.01 of the lowest mode) is kept for reference, but
+    with a Gershgorin mass the fictitious spectrum of a string spans ~1e5 (omega_min ~ 1e-5 / step for a
+    1000 m hanging pipe), so it needs ~1 / (zeta omega_min) steps: use kinetic damping, or Newton.
     damping='kinetic' zeroes the velocity at each kinetic-energy peak; 'viscous' uses c = 2 zeta omega
     (omega: the lowest frequency estimate, required). free: mask of coordinates that move."""
     q = np.array(q0, dtype=float)
-    mass = np.asarray(mass, dtype=float)
+    mass = np.asarray(mass_update(q) if mass is None and mass_update is not None else mass, dtype=float)
     v = np.zeros_like(q)
     r = residual(q)
     scale = float(np.linalg.norm(r)) if r_scale is None else float(r_scale)
@@ -113,16 +119,21 @@ def dynamic_relaxation(residual: Callable, q0, mass, *, dt=1.0, damping="kinetic
         a = -r / mass
         if free is not None:
             a[~free] = 0.0
+        v_old = v
         if damping == "viscous":
             v = ((1.0 - 0.5 * c * dt) * v + dt * a) / (1.0 + 0.5 * c * dt)
         else:
             v = v + dt * a
         ke = float(v @ (mass * v))
         if damping == "kinetic" and ke < ke_prev:
-            # peak passed: step back half a step, restart from rest (Cundall / Barnes kinetic damping)
-            q -= 0.5 * dt * v
-            v[:] = 0.0
+            # peak passed: go back half of the last step (with the velocity that made it: a convex
+            # combination of the last two positions; the new velocity would amplify modes near the
+            # stability limit by 1 + (omega dt)^2 / 2), restart from rest (Barnes kinetic damping)
+            q -= 0.5 * dt * v_old
+            v = np.zeros_like(v)
             ke = 0.0
+            if mass_update is not None:
+                mass = np.asarray(mass_update(q), dtype=float)
         else:
             q += dt * v
         ke_prev = ke

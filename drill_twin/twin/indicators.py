@@ -20,6 +20,7 @@ class StickSlipIndicators:
     severity_from_torque: float  # estimate from surface torque and top-drive RPM only
     period_from_torque_s: float
     window_s: float
+    torque_estimate_lag_s: float = 0.0  # the surface-only estimate's window ends this much earlier
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -59,16 +60,58 @@ def dominant_period(t: np.ndarray, x: np.ndarray, min_amplitude: float) -> float
     return float(np.mean(diffs))
 
 
+def _stage_friction(w, fn_r, mu_k, mu_s, r, eps, v_str):
+    """Wall-friction torque of a stage's nodes at spin w (regularised Coulomb + Stribeck, as the model)."""
+    if fn_r == 0.0:
+        return 0.0
+    vt = r * w
+    mu = mu_k + (mu_s - mu_k) * np.exp(-np.abs(vt) / v_str) if mu_s != mu_k else mu_k
+    return mu * fn_r * vt / np.sqrt(vt * vt + eps * eps)
+
+
+def bit_speed_from_surface(t, w_top, torque, line: dict):
+    """Bit speed (rad/s) from top-drive speed and surface torque through the string as a torsional
+    transmission line (d'Alembert): per lossless uniform stage of impedance Z and wave time tau, the waves
+    a = (w + T/Z)/2 (down) and b = (w - T/Z)/2 (up) give at the stage's lower end
+    w(t) = a_top(t - tau) + b_top(t + tau), T(t) = Z (a_top(t - tau) - b_top(t + tau)); the stage's lumped
+    mud damping and wall friction then take their torque. Exact for the lumped-damping line, needs the
+    surface signals tau_total after t: returns (w_bit, valid) with valid marking t in
+    [t_0 + tau_total, t_end - tau_total]. Sample times may be uneven (linear interpolation)."""
+    w = np.asarray(w_top, float)
+    tq = np.asarray(torque, float)
+    eps, v_str = line["eps_m_s"], line["v_stribeck_m_s"]
+    tq = tq - line["top_damping"] * w - _stage_friction(w, line["top_fn_r"], line["top_mu_k"], line["top_mu_s"],
+                                                        line["top_r_m"], eps, v_str)
+    for k in range(line["z"].size):
+        z, tau = line["z"][k], line["tau_s"][k]
+        a = 0.5 * (np.interp(t - tau, t, w) + np.interp(t - tau, t, tq) / z)
+        b = 0.5 * (np.interp(t + tau, t, w) - np.interp(t + tau, t, tq) / z)
+        w = a + b
+        tq = z * (a - b) - line["damping"][k] * w - _stage_friction(
+            w, line["fn_r"][k], line["mu_k"][k], line["mu_s"][k], line["r_m"][k], eps, v_str)
+    lag = float(np.sum(line["tau_s"]))
+    valid = (t >= t[0] + lag - 1e-9) & (t <= t[-1] - lag + 1e-9)
+    return w, valid
+
+
 class StickSlipMonitor:
     """Keeps the last `window_s` of bit RPM, surface torque, top-drive RPM and WOB; `indicators()`
-    evaluates them. For the surface-only estimate the string is taken as a torsion spring of stiffness
-    k = torsional_stiffness_nm_rad (top to bit): T = k (phi_top - phi_bit), so the bit speed seen from the
-    surface is w_bit ~ w_top - (dT/dt) / k, and its severity is computed like the measured one."""
+    evaluates them.
+
+    Surface-only estimate: with `line` (AxialTorsionalModel.torsional_stages()) the bit speed is rebuilt
+    from top-drive speed and surface torque by `bit_speed_from_surface`, over a window of the same length
+    that ends tau_total (the top-to-bit wave time) earlier, since the rebuild needs the torque that comes
+    back from the bit; the monitor keeps that much more history. Without `line` the string is a torsion
+    spring of stiffness k = torsional_stiffness_nm_rad: w_bit ~ w_top - (dT/dt) / k (crude: it ignores the
+    pipe's inertia, so torsional waves read as bit-speed swings)."""
 
     def __init__(self, window_s: float, torsional_stiffness_nm_rad: float, stick_rpm: float = 1.0,
-                 bounce_wob_n: float = 100.0, drilling_wob_n: float = 1000.0, smoothing_s: float = 0.0):
+                 bounce_wob_n: float = 100.0, drilling_wob_n: float = 1000.0, smoothing_s: float = 0.0,
+                 line: dict | None = None):
         self.smoothing_s = smoothing_s
         self.window_s = float(window_s)
+        self.line = line
+        self.lag_s = float(np.sum(line["tau_s"])) if line is not None else 0.0
         self.k_t = float(torsional_stiffness_nm_rad)
         self.stick_rpm = stick_rpm
         self.bounce_wob_n = bounce_wob_n
@@ -77,14 +120,25 @@ class StickSlipMonitor:
 
     def update(self, t: float, bit_rpm: float, surface_torque_nm: float, top_rpm: float, wob_n: float):
         self._buf.append((t, bit_rpm, surface_torque_nm, top_rpm, wob_n))
-        while self._buf and self._buf[0][0] < t - self.window_s:
+        keep = self.window_s + 2.0 * self.lag_s
+        while self._buf and self._buf[0][0] < t - keep:
             self._buf.popleft()
 
     def reset(self):
         self._buf.clear()
 
     def _severity_from_torque(self, t, tq, top_rpm) -> float:
-        if t.size < 4 or self.k_t <= 0 or t[-1] <= t[0]:
+        if t.size < 4 or t[-1] <= t[0]:
+            return float("nan")
+        if self.line is not None:
+            w_est, valid = bit_speed_from_surface(t, top_rpm * np.pi / 30.0, tq, self.line)
+            valid &= t >= t[-1] - self.lag_s - self.window_s - 1e-9
+            if valid.sum() < 4 or np.ptp(t[valid]) < 0.5 * self.window_s:
+                return float("nan")  # not enough history yet
+            w_est = np.maximum(w_est[valid], 0.0)  # no back-spin: stick is at rest
+            mean = w_est.mean()
+            return float((w_est.max() - w_est.min()) / (2 * mean)) if mean > 1e-9 else float("nan")
+        if self.k_t <= 0:
             return float("nan")
         w_est = top_rpm * np.pi / 30.0 - np.gradient(tq, t) / self.k_t
         dt = (t[-1] - t[0]) / (t.size - 1)
@@ -100,8 +154,10 @@ class StickSlipMonitor:
     def indicators(self) -> StickSlipIndicators:
         nan = float("nan")
         if len(self._buf) < 4:
-            return StickSlipIndicators(nan, nan, nan, nan, "none", nan, nan, self.window_s)
+            return StickSlipIndicators(nan, nan, nan, nan, "none", nan, nan, self.window_s, self.lag_s)
         a = np.array(self._buf)
+        t_all, _, tq_all, top_all, _ = a.T
+        a = a[t_all >= t_all[-1] - self.window_s - 1e-9]  # the measured indicators: the last window_s
         t, rpm, tq, top, wob = a.T
         mean = rpm.mean()
         swing = rpm.max() - rpm.min()
@@ -111,6 +167,6 @@ class StickSlipMonitor:
         drilling = wob.mean() > self.drilling_wob_n
         bounce = float(np.mean(wob < self.bounce_wob_n)) if drilling else 0.0
         period_t = dominant_period(t, tq, max(0.05 * abs(tq.mean()), 1.0))
-        sev_t = self._severity_from_torque(t, tq, top)
+        sev_t = self._severity_from_torque(t_all, tq_all, top_all)
         return StickSlipIndicators(float(severity), stick, period, bounce, classify(severity, stick),
-                                   float(sev_t), period_t, self.window_s)
+                                   float(sev_t), period_t, self.window_s, self.lag_s)

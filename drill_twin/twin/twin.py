@@ -68,7 +68,7 @@ class Twin:
         self.period_estimate_s = model.first_torsional_period_s()
         self.monitor = StickSlipMonitor(window_s or max(2.5 * self.period_estimate_s, 5.0),
                                         model.torsional_stiffness_nm_rad(),
-                                        smoothing_s=model.torsional_wave_time_s())
+                                        smoothing_s=model.torsional_wave_time_s(), line=model.torsional_stages())
         if initial_setpoints is not None:
             self._apply(initial_setpoints, force_step=True)
         self.last_outputs = model.outputs(0.0, y0)

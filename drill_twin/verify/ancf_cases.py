@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.integrate
 import scipy.optimize
 
 from drill_twin.models.ancf_beam import AncfBeam
@@ -219,11 +220,50 @@ def convergence_order(nes=(2, 4, 8)):
     return _case(4.0, -p, 0.15, f"errors {', '.join(f'{e:.2e}' for e in errs)} for ne = {list(nes)}")
 
 
-def convergence_order_static(nes=(2, 4, 8)):
-    """Observed order of the Mattiasson tip deflection (PL^2/EI = 2) error under mesh refinement."""
-    errs = [mattiasson(2.0, ne=n)["rel_error"] for n in nes]
-    p = np.polyfit(np.log(np.asarray(nes, float)), np.log(errs), 1)[0]
-    return _case(4.0, -p, 0.15, f"errors {', '.join(f'{e:.2e}' for e in errs)} for ne = {list(nes)}")
+def elastica_tip(load, EA=math.inf, EI=1.0, length=1.0):
+    """Tip deflection and tip x of the (extensible) elastica cantilever under a transverse tip load, by
+    shooting on EI theta'' = -P (1 + N/EA) cos(theta), N = P sin(theta), theta(0) = 0, theta'(L) = 0
+    (DOP853 at rtol 1e-13, brentq on theta'(0)): the reference to ~1e-12, below the 5 digits of
+    Mattiasson's table, which it reproduces for EA = inf."""
+    def rhs(s, y):
+        st = 1.0 + load * math.sin(y[2]) / EA
+        return [st * math.cos(y[2]), -st * math.sin(y[2]), y[3], -load * st * math.cos(y[2]) / EI]
+
+    def end(k0):
+        return scipy.integrate.solve_ivp(rhs, (0.0, length), [0.0, 0.0, 0.0, k0], method="DOP853",
+                                         rtol=1e-13, atol=1e-15).y[:, -1]
+
+    k0 = scipy.optimize.brentq(lambda k: end(k)[3], 1e-12, 1.0001 * load * length * (1 + load / EA) / EI,
+                               xtol=1e-15, rtol=1e-15)
+    y = end(k0)
+    return -y[1], y[0]
+
+
+def convergence_order_static(nes=(16, 32, 64), load=2.0, EA=1e6):
+    """Observed order of the large-deflection tip deflection (PL^2/EI = 2, EA L^2/EI = 1e6) under mesh
+    refinement, against the extensible elastica (elastica_tip), on the asymptotic range.
+
+    Coarser meshes are pre-asymptotic because of membrane (axial) locking: a cubic position field cannot
+    bend into an arc at constant |r'|, so the penalty EA (eps0)^2 stiffens coarse curved elements. The
+    locked range grows with EA L^2/EI (order 2.2-2.7 on 2-8 elements at 1e6; 4-5.4 on 2-8 at 1e4; locked up
+    to ~32 elements at 1e8), and past it the tip error falls at about h^5.8 (fully integrated energy:
+    4 Gauss points). Two-point (reduced) integration removes the locking (clean h^4 from 2 elements) but
+    leaves a zero-energy axial hourglass mode (u' = P2 Legendre in every element) in a straight string, so
+    it is not used. Newton is converged to rtol 1e-10, far below the errors (>= 1e-8)."""
+    ref = elastica_tip(load, EA)[0]
+    errs = []
+    for n in nes:
+        b = _unit_cantilever(n, EA=EA)
+        b.add_point_force(n, (0, 0, -load))
+        res = _solve(b, n_steps=8, rtol=1e-10, max_iter=40)
+        errs.append(abs(-b.node_positions(res.q)[-1, 2] - ref) / ref)
+    p = -np.polyfit(np.log(np.asarray(nes, float)), np.log(errs), 1)[0]
+    r = _case(4.0, p, 0.0, f"order of the tip error vs the extensible elastica ({ref:.10f}); errors "
+              f"{', '.join(f'{e:.2e}' for e in errs)} for ne = {list(nes)}; Hermite cubic: at least 4 "
+              "expected, passes for an order in 3.8..6.5")
+    r["tol"] = [3.8, 6.5]
+    r["passed"] = bool(3.8 <= p <= 6.5)
+    return r
 
 
 CASES = {

@@ -1,0 +1,35 @@
+# Parameters of the ROS 2 node drill_twin (ros2 run drill_twin drill_twin_node --ros-args --params-file
+# config/drill_twin.yaml, launch/drill_twin.launch.py, or drill-twin node --params config/drill_twin.yaml).
+# Values shown are the defaults. Doubles must be written with a decimal point (ROS typing).
+/drill_twin:
+  ros__parameters:
+    scene_file: config/scenes/stick_slip_vertical_5000m.yaml   # absolute, from the working dir, or package share
+    model:
+      fidelity: ""                 # empty: the scene's model.fidelity (the real-time node runs axial_torsional)
+    step_period_s: 0.01            # one twin frame and one set of outputs per period
+    real_time: true                # false: as fast as possible, and /clock is published
+    duration_s: 0.0                # simulated seconds before the node stops by itself; 0: until shut down
+    overrun_policy: fall_behind    # fall_behind (drop late periods) | merge_frames (advance several in one frame)
+    max_merge_frames: 5
+    warmup_s: 2.0                  # overruns in the first seconds are counted apart
+    stats_window_s: 60.0           # window of the lateness percentiles in /diagnostics
+    setpoint_timeout_s: 1.0        # a commanded setpoint older than this is stale; 0: never
+    timeout_action: hold_last      # hold_last | ramp_to_safe
+    safe:
+      hook_velocity_m_s: 0.0       # ramp_to_safe targets
+      motor_voltage_v: 0.0
+      rpm: 0.0
+      ramp_time_s: 5.0
+    limits:                        # accepted [min, max]; outside: rejected (or clamped)
+      hook_velocity_m_s: [-2.0, 2.0]
+      motor_voltage_v: [-1000.0, 1000.0]
+      rpm: [-300.0, 300.0]
+    limit_action: reject           # reject | clamp
+    recording:
+      path: ""                     # MCAP file (rosbag2 layout) of all topics; empty: off
+    diagnostics_period_s: 1.0
+    stick_slip_period_s: 0.5
+    snapshot_period_s: 1.0         # good-state snapshots for solver-failure recovery
+    frame_id: rig
+    stats_file: ""                 # pacing statistics as JSON at shutdown; empty: off
+    use_sim_time: false            # true with real_time true: step in lockstep with an external /clock

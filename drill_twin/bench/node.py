@@ -1,0 +1,283 @@
+"""`drill-twin bench node`: the ROS node drill_twin in real time, measured from inside and outside.
+
+The node runs as its own process (python -m drill_twin.ros.node) on the default scene at 100 Hz, real time,
+over Cyclone DDS on loopback (a bench-only domain id). This process changes the hook-velocity setpoint
+every --setpoint-every seconds (a tiny alternating step, so the solver re-initialises as it does for a
+real command) and times when the first state carrying the new value arrives: setpoint-to-output latency.
+The node's pacer reports RTF, load, tick lateness (start after the deadline), frame work time and
+overruns (written by its stats_file at exit). Goals (issue 4): RTF 1.00 held, p99 lateness <= 5 ms, no
+overruns after warm-up, latency of one period. Writes node.json, node.md and node.png (lateness
+histogram) to --out.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drill_twin.errors import InputError
+
+NAME = "node"
+HELP = "ROS node at 100 Hz on the default scene: RTF, load, lateness percentiles, latency (goal p99 <= 5 ms)"
+GOAL_P99_LATENESS_S = 5e-3
+GOAL_RTF_TOL = 0.005
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def add_arguments(parser) -> None:
+    from drill_twin.ros.node import DEFAULT_SCENE
+
+    parser.add_argument("--duration", type=float, default=60.0, metavar="S",
+                        help="seconds of real-time running (default 60)")
+    parser.add_argument("--scene", default=DEFAULT_SCENE, metavar="FILE", help=f"scene (default {DEFAULT_SCENE})")
+    parser.add_argument("--period", type=float, default=0.01, metavar="S", help="step period (default 0.01 = 100 Hz)")
+    parser.add_argument("--policy", default="fall_behind", choices=("fall_behind", "merge_frames"),
+                        help="overrun policy of the node (default fall_behind)")
+    parser.add_argument("--warmup", type=float, default=2.0, metavar="S",
+                        help="first seconds excluded from the after-warm-up numbers (default 2)")
+    parser.add_argument("--setpoint-every", type=float, default=0.5, metavar="S",
+                        help="period of the hook-velocity steps used for the latency (default 0.5)")
+
+
+def _pct(x, qs):
+    x = np.asarray(x, float)
+    if x.size == 0:
+        return {f"p{q:g}": float("nan") for q in qs}
+    return {f"p{q:g}": float(np.percentile(x, q)) for q in qs}
+
+
+def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_s: float,
+            setpoint_every_s: float, out: Path) -> dict:
+    from drill_twin.ros import rclpy_compat as rclpy
+    from drill_twin.ros.node import resolve_scene_path
+    from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState
+    from drill_twin.ros.rclpy_compat.msgs.std_msgs import Float64
+    from drill_twin.ros.rclpy_compat.node import Node
+    from drill_twin.scene import load_scene
+
+    scene_path = resolve_scene_path(scene)
+    sc = load_scene(scene_path)               # a bad scene fails here with a one-line error
+    v0 = float(sc.section("setpoints").hook_velocity_m_s)
+    domain = 150 + os.getpid() % 50
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               PYTHONPATH=str(REPO_ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env.pop("CYCLONEDDS_URI", None)
+    stats_path = out / "node_stats.json"
+    if stats_path.exists():
+        stats_path.unlink()
+    cmd = [sys.executable, "-m", "drill_twin.ros.node", "--ros-args",
+           "-p", f"scene_file:={scene_path.resolve()}", "-p", f"step_period_s:={float(period_s)!r}",
+           "-p", f"duration_s:={float(duration_s)!r}", "-p", f"overrun_policy:={policy}",
+           "-p", f"warmup_s:={float(warmup_s)!r}", "-p", f"stats_window_s:={float(duration_s + 60.0)!r}",
+           "-p", "setpoint_timeout_s:=0.0", "-p", f"stats_file:={stats_path.resolve()}"]
+    load_before = os.getloadavg()
+    old_domain = os.environ.get("ROS_DOMAIN_ID")
+    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    log_path = out / "node.log"
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(cmd, env=env, cwd=str(REPO_ROOT), stdout=log, stderr=subprocess.STDOUT)
+    rclpy.init(args=["bench"])
+    arrivals, stamps, hv_seen = [], [], []
+    sent = []   # (monotonic s, value)
+    try:
+        node = Node("bench_node_client")
+        pub = node.create_publisher(Float64, "/drill_twin/cmd/hook_velocity", 10)
+        node.create_subscription(
+            DrillState, "/drill_twin/state",
+            lambda m: (arrivals.append(time.monotonic()), stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec),
+                       hv_seen.append(m.hook_velocity_m_s)), 1000)
+        ex = rclpy.executors.SingleThreadedExecutor()
+        ex.add_node(node)
+        t0 = time.monotonic()
+        while not arrivals and time.monotonic() - t0 < 60.0:
+            ex.spin_once(timeout_sec=0.05)
+            if proc.poll() is not None:
+                raise InputError(f"the node exited at start (rc {proc.returncode}): {log_path.read_text()[-500:]}")
+        t_first = time.monotonic()
+        next_sp = t_first + warmup_s
+        k = 0
+        while proc.poll() is None:
+            now = time.monotonic()
+            if now >= next_sp and pub.get_subscription_count() > 0:
+                k += 1
+                v = v0 + (1e-6 if k % 2 else 0.0)
+                pub.publish(Float64(data=v))
+                sent.append((time.monotonic(), v))
+                next_sp += setpoint_every_s
+            ex.spin_once(timeout_sec=max(0.0, min(next_sp - time.monotonic(), 0.05)))
+        ex.spin_once(timeout_sec=0.1)
+        ex.shutdown()
+        node.destroy_node()
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+        rclpy.try_shutdown()
+        if old_domain is None:
+            os.environ.pop("ROS_DOMAIN_ID", None)
+        else:
+            os.environ["ROS_DOMAIN_ID"] = old_domain
+    if proc.returncode != 0 or not stats_path.is_file():
+        raise InputError(f"the node failed (rc {proc.returncode}); see {log_path}")
+    stats = json.loads(stats_path.read_text())
+    load_after = os.getloadavg()
+
+    # latency: first state received after a setpoint was sent that carries the new value
+    arr = np.array(arrivals)
+    hv = np.array(hv_seen)
+    latency = []
+    for t_sent, v in sent:
+        idx = np.nonzero((arr >= t_sent) & (hv == v))[0]
+        if idx.size:
+            latency.append(arr[idx[0]] - t_sent)
+    n_warm = int(round(warmup_s / period_s))
+    late = np.array(stats["lateness_s"])
+    work = np.array(stats["work_s"])
+    late_w, work_w = late[n_warm:], work[n_warm:]
+    inter = np.diff(arr[arr >= arr[0] + warmup_s]) if arr.size > 2 else np.array([])
+    pace = stats["pacing"]
+    qs = (50, 90, 99, 99.9)
+    r = {
+        "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
+        "policy": policy, "warmup_s": warmup_s,
+        "pacing": pace,
+        "lateness_after_warmup_s": {**_pct(late_w, qs), "max": float(late_w.max()) if late_w.size else float("nan")},
+        "work_after_warmup_s": {**_pct(work_w, qs), "max": float(work_w.max()) if work_w.size else float("nan")},
+        "subscriber": {"states_received": int(arr.size), "frames_published": stats["frames_published"],
+                       "interarrival_s": {**_pct(inter, qs), "max": float(inter.max()) if inter.size else float("nan")},
+                       "rate_hz": float((arr.size - 1) / (arr[-1] - arr[0])) if arr.size > 1 else float("nan")},
+        "latency_s": {**_pct(latency, qs), "max": float(max(latency)) if latency else float("nan"),
+                      "samples": len(latency), "setpoints_sent": len(sent)},
+        "solver": stats["solver"],
+        "stamps_monotonic": bool(np.all(np.diff(stamps) > 0)) if len(stamps) > 1 else False,
+        "machine": {"system": f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs",
+                    "python": platform.python_version(),
+                    "load_average_before": load_before, "load_average_after": load_after},
+        "samples": {"lateness_s": late.tolist(), "work_s": work.tolist()},
+    }
+    p99 = r["lateness_after_warmup_s"]["p99"]
+    r["goals"] = {
+        "rtf_held": bool(abs(pace["rtf_after_warmup"] - 1.0) <= GOAL_RTF_TOL),
+        "p99_lateness_le_5ms": bool(p99 <= GOAL_P99_LATENESS_S),
+        "no_overruns_after_warmup": pace["overruns_after_warmup"] == 0,
+        "latency_within_one_period": bool(r["latency_s"]["p99"] <= period_s + r["work_after_warmup_s"]["p99"] + 2e-3),
+    }
+    return r
+
+
+def markdown(r: dict) -> str:
+    ms = lambda s: f"{1e3 * s:.2f}"  # noqa: E731
+    p, la, wk, lt, sub = r["pacing"], r["lateness_after_warmup_s"], r["work_after_warmup_s"], r["latency_s"], \
+        r["subscriber"]
+    g = r["goals"]
+    yes = lambda b: "met" if b else "NOT met"  # noqa: E731
+    m = r["machine"]
+    lines = [
+        f"# bench node: drill_twin node in real time, {1 / r['period_s']:g} Hz, scene {r['scene']}",
+        "",
+        f"{r['duration_s']:g} s of real time, {r['states']} states, overrun policy {r['policy']}; the node is its own "
+        f"process on Cyclone DDS (loopback), this process steps the hook-velocity setpoint every "
+        f"{r['latency_s']['setpoints_sent'] and r['duration_s'] / max(r['latency_s']['setpoints_sent'], 1):.2g} s. "
+        f"After-warm-up numbers leave out the first {r['warmup_s']:g} s.",
+        "",
+        "| | value |",
+        "|---|---:|",
+        f"| real-time factor (whole run / after warm-up) | {p['rtf']:.4f} / {p['rtf_after_warmup']:.4f} |",
+        f"| load, work / elapsed (whole run / after warm-up) | {100 * p['load']:.1f} % / "
+        f"{100 * p['load_after_warmup']:.1f} % |",
+        f"| ticks / frames published / states received | {p['ticks']} / {sub['frames_published']} / "
+        f"{sub['states_received']} |",
+        f"| frame overruns (all / after warm-up) | {p['overruns']} / {p['overruns_after_warmup']} |",
+        f"| periods dropped / merged | {p['skipped_periods']} / {p['merged_periods']} |",
+        f"| subscriber rate | {sub['rate_hz']:.2f} Hz |",
+        "",
+        "| ms, after warm-up | p50 | p90 | p99 | p99.9 | max |",
+        "|---|---:|---:|---:|---:|---:|",
+        f"| tick lateness (start after deadline) | {ms(la['p50'])} | {ms(la['p90'])} | {ms(la['p99'])} | "
+        f"{ms(la['p99.9'])} | {ms(la['max'])} |",
+        f"| frame work (advance + publish) | {ms(wk['p50'])} | {ms(wk['p90'])} | {ms(wk['p99'])} | "
+        f"{ms(wk['p99.9'])} | {ms(wk['max'])} |",
+        f"| state inter-arrival at the subscriber | {ms(sub['interarrival_s']['p50'])} | "
+        f"{ms(sub['interarrival_s']['p90'])} | {ms(sub['interarrival_s']['p99'])} | "
+        f"{ms(sub['interarrival_s']['p99.9'])} | {ms(sub['interarrival_s']['max'])} |",
+        f"| setpoint-to-output latency ({lt['samples']} steps) | {ms(lt['p50'])} | {ms(lt['p90'])} | "
+        f"{ms(lt['p99'])} | {ms(lt['p99.9'])} | {ms(lt['max'])} |",
+        "",
+        f"Goals: RTF 1.00 held after warm-up (within {GOAL_RTF_TOL}): {yes(g['rtf_held'])}; p99 lateness <= 5 ms: "
+        f"{yes(g['p99_lateness_le_5ms'])}; no overruns after warm-up: {yes(g['no_overruns_after_warmup'])}; "
+        f"latency within one period (+ frame work p99 + 2 ms transport): {yes(g['latency_within_one_period'])}.",
+        "",
+        f"Solver: {r['solver']}. Stamps monotonic: {r['stamps_monotonic']}.",
+        f"Machine: {m['system']}, Python {m['python']}; load average before {m['load_average_before'][0]:.2f}, "
+        f"after {m['load_average_after'][0]:.2f} (other work on the machine shows up as lateness).",
+        f"Reproduce: `drill-twin bench node --duration {r['duration_s']:g}`",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def plot(r: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n_warm = int(round(r["warmup_s"] / r["period_s"]))
+    late = 1e3 * np.array(r["samples"]["lateness_s"][n_warm:])
+    work = 1e3 * np.array(r["samples"]["work_s"][n_warm:])
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    top = max(float(np.max(late)) if late.size else 1.0, 6.0)
+    bins = np.linspace(0.0, top, 120)
+    ax[0].hist(late, bins=bins, color="C0")
+    ax[0].set_yscale("log")
+    ax[0].axvline(1e3 * r["lateness_after_warmup_s"]["p99"], color="C1", ls="--",
+                  label=f"p99 {1e3 * r['lateness_after_warmup_s']['p99']:.2f} ms")
+    ax[0].axvline(1e3 * GOAL_P99_LATENESS_S, color="C3", ls=":", label="goal p99 5 ms")
+    ax[0].set_xlabel("tick lateness after the deadline, ms")
+    ax[0].set_ylabel("ticks")
+    ax[0].set_title(f"lateness, {late.size} ticks after warm-up")
+    ax[0].legend(fontsize=8)
+    ax[1].hist(work, bins=np.linspace(0.0, max(float(np.max(work)) if work.size else 1.0, 1e3 * r["period_s"]), 120),
+               color="C2")
+    ax[1].set_yscale("log")
+    ax[1].axvline(1e3 * r["period_s"], color="C3", ls=":", label="period")
+    ax[1].set_xlabel("frame work (advance + publish), ms")
+    ax[1].set_title(f"frame work, RTF {r['pacing']['rtf']:.4f}, load {100 * r['pacing']['load']:.1f} %")
+    ax[1].legend(fontsize=8)
+    fig.suptitle(f"drill_twin node, {r['scene']}, {1 / r['period_s']:g} Hz, {r['duration_s']:g} s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(args) -> int:
+    if not args.duration > 0:
+        raise InputError(f"--duration {args.duration:g}: must be positive")
+    if not 1e-4 <= args.period <= 1.0:
+        raise InputError(f"--period {args.period:g}: must be within 0.0001 .. 1 s")
+    if not args.warmup >= 0 or args.warmup >= args.duration:
+        raise InputError(f"--warmup {args.warmup:g}: must be >= 0 and shorter than --duration")
+    if not args.setpoint_every > 0:
+        raise InputError(f"--setpoint-every {args.setpoint_every:g}: must be positive")
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+    r = measure(args.scene, args.duration, args.period, args.policy, args.warmup, args.setpoint_every, out)
+    (out / "node.json").write_text(json.dumps(r, indent=2) + "\n")
+    (out / "node.md").write_text(markdown(r))
+    plot(r, out / "node.png")
+    print(markdown(r))
+    print(f"wrote {out / 'node.json'}, {out / 'node.md'}, {out / 'node.png'}")
+    return 0

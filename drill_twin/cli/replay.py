@@ -1,0 +1,143 @@
+"""`drill-twin replay BAG --scene SCENE`: drive the twin with a bag's setpoints and compare its outputs with
+the bag's measurements (RMSE, bias, normalised error, stick-slip period / severity / amplitude errors)."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from drill_twin.errors import InputError
+
+EPILOG = """\
+Setpoints taken from the bag (first found): hook velocity from /drill_twin/cmd/hook_velocity or
+/drill_twin/measured/hook_velocity; the top drive from /drill_twin/cmd/motor_voltage (voltage mode),
+/drill_twin/cmd/rpm (speed controller) or /drill_twin/cmd/surface_rpm | /drill_twin/measured/top_drive_rpm
+(imposed kinematically), preferring the scene's rig.top_drive_mode (or --drive). Compared outputs:
+/drill_twin/measured/{hookload, surface_torque, bit_rpm, bit_torque, wob, top_drive_rpm, motor_current},
+else the fields of /drill_twin/state. Times are seconds from the bag's first message.
+
+Examples:
+  drill-twin replay bags/drilling_stick_slip.mcap --scene config/scenes/stick_slip_vertical_5000m.yaml --json
+  drill-twin replay run175.mcap --scene config/scenes/ritto_testrig.yaml --window 20:30 --warmup 1 \\
+      --despike 0.011 --lowpass 20 --plot replay.png
+"""
+
+
+def parse_window(text: str | None) -> tuple[float | None, float | None]:
+    """`T0:T1`, `T0:` or `:T1` in seconds."""
+    if not text:
+        return (None, None)
+    if ":" not in text:
+        raise InputError(f"--window {text!r}: expected T0:T1 in seconds")
+    a, b = text.split(":", 1)
+    try:
+        return (float(a) if a.strip() else None, float(b) if b.strip() else None)
+    except ValueError:
+        raise InputError(f"--window {text!r}: expected numbers T0:T1 in seconds") from None
+
+
+def parse_speed(text: str) -> float | None:
+    if text == "max":
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        raise InputError(f"--speed {text!r}: expected max or a positive factor of real time") from None
+    if not v > 0:
+        raise InputError(f"--speed must be positive, got {text}")
+    return v
+
+
+def parse_params(items: list[str] | None) -> dict[str, float]:
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise InputError(f"--param {item!r}: expected NAME=VALUE (SI)")
+        k, v = item.split("=", 1)
+        try:
+            out[k.strip()] = float(v)
+        except ValueError:
+            raise InputError(f"--param {item!r}: value must be a number in SI units") from None
+    return out
+
+
+def add_drive_options(p) -> None:
+    p.add_argument("--scene", required=True, help="scene YAML the twin is built from")
+    p.add_argument("--drive", choices=("auto", "voltage", "rpm", "kinematic"), default="auto",
+                   help="which top-drive input to take from the bag (default: the scene's mode if the bag has it)")
+    p.add_argument("--outputs", nargs="+", metavar="OUTPUT",
+                   help="twin outputs to compare (hookload_n surface_torque_nm bit_rpm bit_torque_nm wob_n "
+                        "top_drive_rpm motor_current_a); default all the bag measures")
+    p.add_argument("--warmup", type=float, default=0.0, metavar="S",
+                   help="start the twin S seconds before the window (metrics inside the window only)")
+    p.add_argument("--despike", type=float, default=0.0, metavar="S",
+                   help="running median over S seconds on measured drive signals (sensor spikes)")
+    p.add_argument("--lowpass", type=float, default=None, metavar="HZ",
+                   help="zero-phase low-pass of measured drive signals")
+    p.add_argument("--frame", type=float, default=None, metavar="S", help="twin frame (default: scene solver.frame)")
+    p.add_argument("--param", action="append", metavar="NAME=VALUE", dest="overrides",
+                   help="override a scene parameter in SI, e.g. bit_rock.mu_d=0.04 or string[1].od=0.005")
+    p.add_argument("--allow-truncated", action="store_true", help="replay what a cut-short bag holds")
+
+
+def options_from_args(args, window) -> "ReplayOptions":
+    from drill_twin.bag.replay import ReplayOptions
+
+    return ReplayOptions(window=window, warmup_s=args.warmup, drive=args.drive, outputs=args.outputs,
+                         despike_s=args.despike, lowpass_hz=args.lowpass, frame_s=args.frame,
+                         speed=parse_speed(getattr(args, "speed", "max")), allow_truncated=args.allow_truncated,
+                         params=parse_params(args.overrides))
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "replay", help="drive the twin with a bag's setpoints and compare it with the bag's measurements",
+        description="Replay a bag (ours, rosbag2's, or one made by `drill-twin import`) through the twin "
+                    "and report RMSE, bias, NRMSE (RMSE / std of measured) and, for oscillating outputs, "
+                    "period, severity and amplitude predicted against measured.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("bag", metavar="BAG", help="MCAP bag file (or a rosbag2 folder with one)")
+    p.add_argument("--window", metavar="T0:T1", help="seconds from the bag start (default: all)")
+    p.add_argument("--speed", default="max", metavar="max|FACTOR",
+                   help="max: as fast as possible; 1.0: real time (2.0: twice real time)")
+    p.add_argument("--json", action="store_true", help="print the result (metrics.<output>) as JSON")
+    p.add_argument("--plot", metavar="FILE.png", help="overlay plot of measured and twin outputs")
+    p.add_argument("--record", metavar="OUT.mcap", help="record the replayed twin (commands, state) to a bag")
+    p.add_argument("--progress", action="store_true", help="progress bar on stderr")
+    add_drive_options(p)
+    p.set_defaults(func=run)
+
+
+def print_metrics(metrics: dict, file=sys.stdout) -> None:
+    for name, m in metrics.items():
+        line = f"  {name:18s} RMSE {m['rmse']:.4g}  bias {m['bias']:+.4g}  NRMSE " + \
+               (f"{m['nrmse']:.3f}" if m["nrmse"] is not None else "-")
+        if "predicted" in m:
+            pp, mm = m["predicted"], m["measured"]
+            per = (f"period {pp['period_s']:.4g}/{mm['period_s']:.4g} s" if pp["period_s"] and mm["period_s"]
+                   else "period -")
+            line += (f"  {per}  range [{pp['min']:.4g}, {pp['max']:.4g}] vs [{mm['min']:.4g}, {mm['max']:.4g}]"
+                     f"  mean {pp['mean']:.4g}/{mm['mean']:.4g}")
+        print(line, file=file)
+
+
+def run(args) -> int:
+    import json
+
+    from drill_twin.bag.replay import _clean, plot_replay, replay
+
+    opts = options_from_args(args, parse_window(args.window))
+    res = replay(args.bag, args.scene, opts, record=args.record, progress=args.progress)
+    if args.plot:
+        plot_replay(res, args.plot)
+    if args.json:
+        print(json.dumps(_clean(res.summary()), indent=2))
+    else:
+        i = res.info
+        print(f"{i['bag']} through {i['scene']}: {i['window_s'][0]:g}-{i['window_s'][1]:g} s, {i['frames']} frames "
+              f"of {i['frame_s']:g} s in {i['wall_s']:.2f} s (RTF {i['rtf']:.1f}); top drive {i['top_drive_mode']}, "
+              f"driven by {', '.join(d['topic'] for d in i['drive'].values())}")
+        print("  (twin / measured)")
+        print_metrics(res.metrics)
+        for w in i["warnings"]:
+            print(f"  warning: {w}")
+    return 0
