@@ -8,6 +8,7 @@ cleanly on SIGINT and SIGTERM. The small scene tests/ros_procs/short_scene.yaml 
 import json
 import math
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -35,10 +36,15 @@ STATE_FIELDS = ("hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "
 
 
 # -- harness ---------------------------------------------------------------------------------------------
+def unique_domain() -> int:
+    choices = [*range(1, 100), *range(200, 233)]
+    return random.Random(os.getpid() ^ time.time_ns()).choice(choices)
+
+
 @pytest.fixture(scope="module")
 def ros_env():
-    """Test-unique ROS domain (200..231, apart from test_dds_layer's 100..199), loopback only."""
-    domain = 200 + (os.getpid() + int(time.time())) % 32
+    """Test-unique ROS domain (random in 1..99 or 200..232, apart from test_dds_layer's 100..199), loopback only."""
+    domain = unique_domain()
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("ROS_DOMAIN_ID", str(domain))
         mp.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -310,9 +316,8 @@ def test_bad_setpoint_is_rejected_with_a_warn_diagnostic(bad_run, reason):
     k = counts.index(1)                                 # the first report that counts it says WARN
     assert diags[k][0].level == 1 and "bad or timed-out" in diags[k][0].message
     assert int(diags[-1][1]["rejected"]) == 3
-    # the bad value never reached the twin: the state holds the last good setpoint until the timeout
-    sent = {s["value"]: s["wall_ns"] for s in bad_run["sent"]}
-    assert "nan" in sent and "inf" in sent and "5.0" in sent
+    assert {s["value"] for s in bad_run["sent"]} == {"0.01", "nan", "inf", "5.0"}
+    assert "/drill_twin/cmd/hook_velocity: rejected nan (not a number)" in bad_run["log"]   # logged (throttled)
 
 
 def test_no_nan_is_ever_published(bad_run):

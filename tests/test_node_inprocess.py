@@ -2,11 +2,11 @@
 declares every parameter with the right type, bad parameters are one-line errors, and a solver failure
 is reported as ERROR, the last good state is restored and the node keeps serving with monotonic stamps."""
 import os
+import random
 import time
 from pathlib import Path
 
 import pytest
-import yaml
 
 from drill_twin.errors import ConfigError, SolverError
 from drill_twin.ros import node as node_mod
@@ -20,7 +20,8 @@ PARAMS = REPO / "config" / "drill_twin.yaml"
 
 @pytest.fixture
 def ros_env(monkeypatch):
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(200 + (os.getpid() + int(time.time()) + 16) % 32))
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.Random(os.getpid() ^ time.time_ns()).choice(
+        [*range(1, 100), *range(200, 233)])))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     monkeypatch.delenv("CYCLONEDDS_URI", raising=False)
     yield
@@ -115,5 +116,28 @@ def test_solver_failure_reports_error_restores_and_keeps_serving(ros_env):
         assert all(b > a for a, b in zip(stamps, stamps[1:]))
         assert twin.setpoints()["hook_velocity_m_s"] == 0.02   # the setpoint in effect was re-applied
         assert twin.last_outputs["hook_velocity_m_s"] == 0.02
+    finally:
+        node.destroy_node()
+
+
+def test_merge_frames_advances_the_twin_by_the_merged_periods(ros_env):
+    from drill_twin.ros.pacing import Pacer
+
+    node = make_node("-p", "overrun_policy:=merge_frames", "-p", "max_merge_frames:=4")
+    stamps = []
+    publish = node._publish_outputs
+    node._publish_outputs = lambda out, ns: (stamps.append((ns, out["t_s"])), publish(out, ns))
+    clock = {"ns": 0}
+    node.pacer = Pacer(0.01, policy="merge_frames", max_merge_frames=4, clock_ns=lambda: clock["ns"])
+    node.pacer.start()
+    try:
+        for late_periods in (0, 0, 2, 0, 7):              # tick 3 starts 2 periods late, tick 5 seven
+            clock["ns"] += 10_000_000 * (1 + late_periods)
+            node._tick()
+            clock["ns"] += 500_000                         # 0.5 ms of work
+        ns = [s for s, _ in stamps]
+        assert [b - a for a, b in zip(ns, ns[1:])] == [10_000_000, 30_000_000, 10_000_000, 40_000_000]
+        assert [t for _, t in stamps] == pytest.approx([n * 1e-9 for n in ns])   # the twin did advance that far
+        assert node.pacer.skipped_periods == 4 and node.pacer.merged_periods == 5
     finally:
         node.destroy_node()

@@ -373,6 +373,8 @@ def _resolve_window(opts: ReplayOptions, drive: dict, refs: dict) -> tuple[float
         raise InputError(f"window {t0:g}:{t1:g} s is empty")
     if t0 < 0 or t0 >= t_end:
         raise InputError(f"window start {t0:g} s lies outside the bag (0 to {t_end:g} s)")
+    if t_end < t1 <= t_end + max(0.01, 1e-3 * (t1 - t0)):
+        t1 = t_end  # e.g. 20:30 on a log whose last sample is at 29.999 s
     if t1 > t_end + 1e-9:
         raise InputError(f"window end {t1:g} s lies beyond the bag's last measurement at {t_end:g} s")
     if t0 - opts.warmup_s < -1e-12:

@@ -89,10 +89,12 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
     try:
         node = Node("bench_node_client")
         pub = node.create_publisher(Float64, "/drill_twin/cmd/hook_velocity", 10)
-        node.create_subscription(
-            DrillState, "/drill_twin/state",
-            lambda m: (arrivals.append(time.monotonic()), stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec),
-                       hv_seen.append(m.hook_velocity_m_s)), 1000)
+        def on_state(m):
+            arrivals.append(time.monotonic())
+            stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec)
+            hv_seen.append(m.hook_velocity_m_s)
+
+        node.create_subscription(DrillState, "/drill_twin/state", on_state, 1000)
         ex = rclpy.executors.SingleThreadedExecutor()
         ex.add_node(node)
         t0 = time.monotonic()
@@ -149,7 +151,7 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
     qs = (50, 90, 99, 99.9)
     r = {
         "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
-        "policy": policy, "warmup_s": warmup_s,
+        "policy": policy, "warmup_s": warmup_s, "setpoint_every_s": setpoint_every_s,
         "pacing": pace,
         "lateness_after_warmup_s": {**_pct(late_w, qs), "max": float(late_w.max()) if late_w.size else float("nan")},
         "work_after_warmup_s": {**_pct(work_w, qs), "max": float(work_w.max()) if work_w.size else float("nan")},
@@ -187,7 +189,7 @@ def markdown(r: dict) -> str:
         "",
         f"{r['duration_s']:g} s of real time, {r['states']} states, overrun policy {r['policy']}; the node is its own "
         f"process on Cyclone DDS (loopback), this process steps the hook-velocity setpoint every "
-        f"{r['latency_s']['setpoints_sent'] and r['duration_s'] / max(r['latency_s']['setpoints_sent'], 1):.2g} s. "
+        f"{r['setpoint_every_s']:g} s ({r['latency_s']['setpoints_sent']} steps). "
         f"After-warm-up numbers leave out the first {r['warmup_s']:g} s.",
         "",
         "| | value |",

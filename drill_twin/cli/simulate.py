@@ -174,7 +174,13 @@ def run(args) -> int:
         print(f"  bit RPM {o['bit_rpm']['mean']:.1f} (min {o['bit_rpm']['min']:.1f}, max {o['bit_rpm']['max']:.1f}), "
               f"WOB {o['wob_n']['mean'] / 1e3:.1f} kN, hookload {o['hookload_n']['mean'] / 1e3:.1f} kN, "
               f"surface torque {o['surface_torque_nm']['mean'] / 1e3:.2f} kN m")
-        print(f"  stick-slip: {ss['state']}, severity {ss['severity']:.2f} (from surface torque "
-              f"{ss['severity_from_torque']:.2f}), period {ss['period_s']:.2f} s, stick {ss['stick_fraction']:.2f}, "
-              f"bounce {ss['bit_bounce_fraction']:.2f}")
+        def num(x, unit=""):
+            return f"{x:.2f}{unit}" if np.isfinite(x) else "n/a"
+
+        print(f"  stick-slip: {ss['state']}, severity {num(ss['severity'])} (from surface torque "
+              f"{num(ss['severity_from_torque'])}), period {num(ss['period_s'], ' s')}, "
+              f"stick {num(ss['stick_fraction'])}, bounce {num(ss['bit_bounce_fraction'])}")
+        if not (np.isfinite(ss["period_s"]) and np.isfinite(ss["severity_from_torque"])):
+            print(f"  (n/a: the run is too short for the indicator window of {ss['window_s']:.1f} s; "
+                  f"the first torsional period is {summary['first_torsional_period_s']:.1f} s)")
     return 0

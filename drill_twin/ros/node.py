@@ -53,9 +53,9 @@ try:
     HAVE_RCLPY = True
 except ImportError:
     from drill_twin.ros import rclpy_compat as rclpy
-    from drill_twin.ros.rclpy_compat.msgs.builtin_interfaces import Time
     from drill_twin.ros.rclpy_compat.executors import ExternalShutdownException, SingleThreadedExecutor
     from drill_twin.ros.rclpy_compat.exceptions import ParameterException
+    from drill_twin.ros.rclpy_compat.msgs.builtin_interfaces import Time
     from drill_twin.ros.rclpy_compat.msgs.diagnostic_msgs import DiagnosticArray, DiagnosticStatus, KeyValue
     from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState, StickSlip
     from drill_twin.ros.rclpy_compat.msgs.rcl_interfaces import (
@@ -261,7 +261,8 @@ class DrillTwinNode(Node):
         self.get_logger().info(
             f"scene {scene.name} ({scene_path}), {self.fidelity} with {self.twin.model.neq} states, step "
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
-            f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}")
+            f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}, on "
+            f"{'rclpy' if HAVE_RCLPY else 'the drill_twin DDS layer (no rclpy)'}")
 
     def _warm_up_solver(self) -> None:
         """Two throwaway frames (one with a setpoint step), then back to the start: loads the numba caches
@@ -331,12 +332,13 @@ class DrillTwinNode(Node):
     # -- inputs -------------------------------------------------------------------------------------------
     def _on_cmd(self, channel: str, msg) -> None:
         result = self.guard.offer(channel, msg.data, self._input_clock_ns() * 1e-9)
-        if result not in ("accepted",):
-            lo, hi = self.guard.channels[channel].lo, self.guard.channels[channel].hi
-            self.get_logger().warning(
-                f"{self.subs[channel].topic_name}: {msg.data!r} {UNITS[channel]} {result.replace('_', ' ')}"
-                f"{'' if result == 'clamped' else ' (rejected)'}; limits [{lo:g}, {hi:g}]",
-                throttle_duration_sec=1.0)
+        if result != "accepted":
+            ch = self.guard.channels[channel]
+            limits = f"the limits [{ch.lo:g}, {ch.hi:g}] {UNITS[channel]}"
+            why = {"nan": "not a number", "inf": "infinite", "out_of_limits": f"outside {limits}"}
+            text = f"clamped {msg.data!r} to {limits}" if result == "clamped" else \
+                f"rejected {msg.data!r} ({why[result]}), keeping the last good setpoint"
+            self.get_logger().warning(f"{self.subs[channel].topic_name}: {text}", throttle_duration_sec=1.0)
 
     # -- loop ---------------------------------------------------------------------------------------------
     def run(self) -> None:
