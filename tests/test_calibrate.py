@@ -89,3 +89,17 @@ def test_cli_calibrate(noisy_bag, tmp_path, capsys):
     assert "bit_rock.mu_d" in capsys.readouterr().out
     assert main(["calibrate", str(noisy_bag), "--scene", str(RIG), "--window", "0:", "--params", "bit_rock.mu_d",
                  "--out", str(out)]) == 2
+
+
+@pytest.mark.parametrize("objective", ["features", "both"])
+def test_feature_objectives_recover_friction_and_stiffness(noisy_bag, objective):
+    names = ["bit_rock.mu_d", "string[1].shear_modulus"]
+    known_damping = {**FIXED, "model.structural_damping": TRUE["model.structural_damping"]}
+    res = calibrate(noisy_bag, RIG, (0.0, 1.4), names, opts=ReplayOptions(params=known_damping),
+                    objective=objective, feature_window_s=0.35, diff_step=1e-2)
+    assert res.info["objective"] == objective
+    assert res.fitted[0] == pytest.approx(TRUE["bit_rock.mu_d"], rel=0.02)
+    assert res.fitted[1] == pytest.approx(TRUE["string[1].shear_modulus"], rel=0.1)
+    assert np.all(res.std_corrected > 0)
+    with pytest.raises(InputError, match="objective"):
+        calibrate(noisy_bag, RIG, (0.0, 1.4), names, objective="nope")

@@ -2,11 +2,13 @@
 scipy.optimize.least_squares (trust-region reflective) to the measured outputs; report the fit, the
 parameter uncertainty from the Jacobian at the optimum, and write a calibrated scene YAML.
 
-Residuals: for every compared output, (twin - measured) / std(measured) at each frame of the window,
-divided by sqrt(frames x outputs) so that each output weighs the same. Positive parameters are fitted in
-log space (relative steps, positivity kept). The covariance s^2 (J^T J)^-1 assumes independent residuals;
-frame residuals of a smooth signal are correlated, so the report also gives the standard deviations
-inflated by sqrt((1 + rho1) / (1 - rho1)) with rho1 the lag-1 autocorrelation of the residuals.
+Objectives: `trajectory` fits (twin - measured) / std(measured) at every frame of the window; `features`
+fits the mean, std, 1st and 99th percentile of each output over consecutive sub-windows (default 2 s),
+which is what stick-slip goals ask for (level, amplitude, extremes) and is not thrown off by small phase
+drifts; `both` stacks the two. Every (output, kind) block weighs the same. Positive parameters are fitted
+in log space (relative steps, positivity kept). The covariance is the sandwich A^-1 B A^-1 with each
+block's own residual variance; trajectory residuals of a smooth signal are correlated, so the report also
+gives standard deviations inflated by (1 + rho1) / (1 - rho1) per block (rho1: lag-1 autocorrelation).
 """
 from __future__ import annotations
 
@@ -23,6 +25,9 @@ import yaml
 from drill_twin.bag.replay import (ReplayOptions, _clean, get_param, load_raw_scene, param_field, prepare,
                                    replay, set_param)
 from drill_twin.errors import DrillTwinError, InputError
+
+
+OBJECTIVES = ("trajectory", "features", "both")
 
 
 @dataclass
@@ -75,7 +80,8 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
               opts: ReplayOptions | None = None, outputs: Sequence[str] | None = None,
               start: Mapping[str, float] | None = None, bounds: Mapping[str, tuple[float, float]] | None = None,
               max_nfev: int = 60, diff_step: float = 3e-2, xtol: float = 1e-4, ftol: float = 1e-6,
-              restarts: int = 3, verbose: int = 0) -> CalibrationResult:
+              restarts: int = 3, objective: str = "trajectory", feature_window_s: float = 2.0,
+              verbose: int = 0) -> CalibrationResult:
     """Fit `params` (scene paths such as bit_rock.mu_d, model.structural_damping, string[1].shear_modulus)
     to the bag over `window` (s from the bag start). Start values: `start`, else the scene's."""
     from scipy.optimize import least_squares
@@ -123,11 +129,32 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
         raise InputError("no output to fit: none of the bag's measured topics overlaps the window")
     sel = {o: (first.t_s >= base.window[0] - 1e-9) & np.isfinite(first.measured[o]) for o in outs}
     sd = {o: float(np.std(first.measured[o][sel[o]])) or 1.0 for o in outs}
-    n_res = sum(int(s.sum()) for s in sel.values())
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    # residual blocks (output, kind, size, weight); each block weighs the same in the cost
+    segs = {}
+    blocks = []
+    for o in outs:
+        if objective in ("trajectory", "both"):
+            blocks.append([o, "trajectory", int(sel[o].sum()), 0.0])
+        if objective in ("features", "both"):
+            idx = np.flatnonzero(sel[o])
+            tt = first.t_s[idx]
+            edges = np.arange(tt[0], tt[-1] + 1e-9, feature_window_s)
+            if edges.size < 2:
+                raise InputError(f"window shorter than one feature window of {feature_window_s:g} s")
+            segs[o] = [idx[(tt >= a) & (tt < b)] for a, b in zip(edges[:-1], edges[1:])]
+            blocks.append([o, "features", 4 * len(segs[o]), 0.0])
+    for b in blocks:
+        b[3] = 1.0 / (sd[b[0]] * math.sqrt(b[2] * len(blocks)))
+    n_res = sum(b[2] for b in blocks)
     if n_res <= len(params):
         raise InputError(f"window has {n_res} residuals, not more than the {len(params)} parameters")
-    norm = {o: 1.0 / (sd[o] * math.sqrt(n_res)) for o in outs}
     fail = {"count": 0}
+
+    def features(y, o):
+        return np.concatenate([[np.mean(y[i]), np.std(y[i]), np.percentile(y[i], 1), np.percentile(y[i], 99)]
+                               for i in segs[o]])
 
     def residuals(x):
         p = to_p(x)
@@ -136,7 +163,12 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
         except DrillTwinError:
             fail["count"] += 1
             return np.full(n_res, 10.0 / math.sqrt(n_res))
-        parts = [(r.outputs[o][sel[o]] - r.measured[o][sel[o]]) * norm[o] for o in outs]
+        parts = []
+        for o, kind, _n, w in blocks:
+            if kind == "trajectory":
+                parts.append((r.outputs[o][sel[o]] - r.measured[o][sel[o]]) * w)
+            else:
+                parts.append((features(r.outputs[o], o) - features(r.measured[o], o)) * w)
         return np.concatenate(parts)
 
     x0 = np.clip(np.ones(len(params)), lo + 1e-12, hi - 1e-12)
@@ -173,13 +205,14 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
     b_corr = np.zeros_like(b_white)
     rho = []
     k = 0
-    for o in outs:
-        m = int(sel[o].sum())
+    for _o, kind, m, _w in blocks:
         block, jb = fit.fun[k:k + m], jac[k:k + m]
         k += m
         s2 = float(np.mean(block ** 2)) / dof_f
-        r1 = float(np.corrcoef(block[:-1], block[1:])[0, 1]) if m > 3 and np.std(block) > 0 else 0.0
-        rho.append(r1)
+        r1 = 0.0
+        if kind == "trajectory" and m > 3 and np.std(block) > 0:
+            r1 = float(np.corrcoef(block[:-1], block[1:])[0, 1])
+            rho.append(r1)
         r1 = min(max(r1, 0.0), 0.999)
         b_white += s2 * (jb.T @ jb)
         b_corr += s2 * (1 + r1) / (1 - r1) * (jb.T @ jb)
@@ -204,7 +237,8 @@ def calibrate(bag, scene, window: tuple[float, float], params: Sequence[str], *,
         cost_initial=float(0.5 * np.sum(r0 ** 2)), cost=float(fit.cost), nfev=nfev,
         success=bool(fit.success), message=str(fit.message), outputs=outs, window=base.window,
         metrics_initial=first.metrics, metrics=after.metrics, raw_scene=out_raw, lag1_autocorrelation=rho1,
-        info={"bag": first.info["bag"], "scene_source": source, "residuals": n_res,
+        info={"bag": first.info["bag"], "scene_source": source, "residuals": n_res, "objective": objective,
+              "feature_window_s": feature_window_s if objective != "trajectory" else None,
               "failed_evaluations": fail["count"], "drive": first.info["drive"],
               "drive_filter": first.info["drive_filter"], "frame_s": first.info["frame_s"],
               "warmup_s": base.warmup_s},

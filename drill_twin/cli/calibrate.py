@@ -43,6 +43,11 @@ def register(subparsers) -> None:
                         "trajectories are not smooth at smaller scales)")
     p.add_argument("--restarts", type=int, default=3, metavar="N",
                    help="restart the optimiser from its optimum up to N times while it still improves (default 3)")
+    p.add_argument("--objective", choices=("trajectory", "features", "both"), default="trajectory",
+                   help="trajectory: every frame; features: mean, std, 1st/99th percentile per sub-window "
+                        "(robust to phase drift in stick-slip); both (default trajectory)")
+    p.add_argument("--feature-window", type=float, default=2.0, metavar="S",
+                   help="sub-window of the features objective (default 2 s)")
     p.add_argument("--json", action="store_true", help="print the calibration report as JSON")
     p.add_argument("--report", metavar="FILE.json", help="write the calibration report as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="overlay plot of the calibrated twin over the window")
@@ -75,7 +80,8 @@ def run(args) -> int:
         raise InputError("--max-nfev must be at least 1")
     res = calibrate(args.bag, args.scene, window, args.params, opts=opts, outputs=args.outputs,
                     start=parse_params(args.start), bounds=_bounds(args.bounds), max_nfev=args.max_nfev,
-                    diff_step=args.diff_step, restarts=args.restarts)
+                    diff_step=args.diff_step, restarts=args.restarts, objective=args.objective,
+                    feature_window_s=args.feature_window)
     write_scene(res, args.out)
     if args.report:
         from pathlib import Path

@@ -46,10 +46,21 @@ class AncfBeam:
     (kg m, 0 for a plain Euler-Bernoulli beam), added_a added fluid mass for lateral motion (kg/m).
     q_ref is the stress-free configuration (straight for drill pipe, curved allowed). t0, m0: the string's
     frame reference tangent and director (twist is measured from t0 carried onto t; regular unless t = -t0).
+
+    velocity_terms: False (default) keeps the constant mass matrix (mass_band(), the spin inertia as
+    rho J theta_dot^2): what the BDF runs factor once. True switches on the exact spin kinetic energy
+    1/2 rho J (theta_dot + g(a).a_dot)^2 of eq. 6 for a round section: the q-dependent mass mass_band(q=...)
+    and the quadratic-velocity force of eq. 21, quadratic_velocity_force(q, v), which carries the gyroscopic
+    coupling of a spinning string (forward/backward whirl split, see models.linearise.whirl_frequencies).
+    Why the exact form rather than a rotor-dynamics G(Omega) on the slopes: it is the same Lagrangian the
+    elastic twist rate k1 = theta' + g(a).r'' already uses (one frame, no linearisation about a spin axis), it
+    holds for a bent, whirling, stick-slipping string and it conserves the angular momentum about t0 (Noether:
+    the Lagrangian is invariant under rotations about t0); about a straight shaft it reduces to the classical
+    gyroscopic matrix rho J Omega B^T [t0]x B.
     """
 
     def __init__(self, q_ref, lengths, EA, EI, GJ, rho_a, rho_j, *, EIn=None, rho_i=0.0, added_a=0.0,
-                 t0=None, m0=None, n_gauss=4):
+                 t0=None, m0=None, n_gauss=4, velocity_terms=False):
         L = np.asarray(lengths, dtype=float)
         if L.ndim != 1 or L.size < 1 or not np.all(L > 0):
             raise ConfigError("lengths", "need one or more positive element lengths (m)")
@@ -97,6 +108,7 @@ class AncfBeam:
         self.point_mass = np.zeros(self.n)  # lumped diagonal additions (mass on r, inertia on theta)
         self.alpha_m = 0.0
         self.beta_k = 0.0
+        self.velocity_terms = bool(velocity_terms)
 
     # ---- builders -------------------------------------------------------------------------------
     @classmethod
@@ -319,17 +331,97 @@ class AncfBeam:
         return self.from_solver(scipy.linalg.solve_banded((BAND, BAND), ab, r, check_finite=False))
 
     # ---- mass and damping -------------------------------------------------------------------------
-    def mass_band(self, solver_coordinates=False):
+    def mass_band(self, solver_coordinates=False, q=None):
+        """Mass matrix in band form. Without q (or with velocity_terms off): the constant mass matrix (spin
+        inertia rho J theta_dot^2). With q and velocity_terms on: M(q) of eq. 6 with the exact spin term."""
         ab = np.empty((2 * BAND + 1, self.n))
-        asm.assemble_mass_band(self.L, self.rho_a, self.rho_j, self.rho_i, self.added_a, self.t_lat,
-                               self.gs_m, self.gw_m, self.n, ab)
-        ab[BAND] += self.point_mass
+        exact = self.velocity_terms and q is not None
+        asm.assemble_mass_band(self.L, self.rho_a, 0.0 * self.rho_j if exact else self.rho_j, self.rho_i,
+                               self.added_a, self.t_lat, self.gs_m, self.gw_m, self.n, ab)
+        pm = self.point_mass.copy()
+        if exact:
+            pm[3::NDOF_NODE] = 0.0
+            ab += self.rotary_terms(q, np.zeros(self.n))[0]
+        ab[BAND] += pm
         if solver_coordinates:
             self._band_to_solver(ab)
         return ab
 
-    def mass_dense(self, solver_coordinates=False):
-        return asm.band_to_dense(self.mass_band(solver_coordinates))
+    def rotary_terms(self, q, v):
+        """Exact spin kinetic energy terms at (q, v) (physics.ancf_assembly.assemble_rotary): band of the
+        rotary mass rho J c c^T (with the lumped polar inertias), dT/dq, the quadratic-velocity force
+        h = -Q_v of eq. 21 and the band of dh/dv; all in q space."""
+        q = np.ascontiguousarray(q, dtype=float)
+        v = np.ascontiguousarray(v, dtype=float)
+        abM = np.empty((2 * BAND + 1, self.n))
+        abC = np.empty((2 * BAND + 1, self.n))
+        tq = np.empty(self.n)
+        hv = np.empty(self.n)
+        asm.assemble_rotary(q, v, self.L, self.rho_j, np.ascontiguousarray(self.point_mass[3::NDOF_NODE]), self.t0,
+                            self.gs_m, self.gw_m, abM, tq, hv, abC)
+        return abM, tq, hv, abC
+
+    def quadratic_velocity_force(self, q, v):
+        """Q_v = -(dM/dt) v + 1/2 d(v^T M v)/dq (eq. 21), q space; zero with velocity_terms off."""
+        if not self.velocity_terms:
+            return np.zeros(self.n)
+        return -self.rotary_terms(q, v)[2]
+
+    def spin_rate(self, q, v, s=0.0):
+        """Spin of the material frame about the pipe axis, w = theta_dot + g(r').r'_dot (rad/s), per element at
+        local coordinate s in [-1, 1] (the physical spin whether or not velocity_terms is on)."""
+        w = np.empty(self.ne)
+        for e in range(self.ne):
+            o = NDOF_NODE * e
+            a, ad = self._slope(q, o, s, e), self._slope(v, o, s, e)
+            ell = np.linalg.norm(a)
+            g = -np.cross(self.t0, a) / (ell * (ell + self.t0 @ a))
+            w[e] = 0.5 * (1 - s) * v[o + 3] + 0.5 * (1 + s) * v[o + 10] + g @ ad
+        return w
+
+    def _slope(self, x, o, s, e):
+        from drill_twin.physics.ancf_element import hermite
+        N, dN, ddN = np.empty(4), np.empty(4), np.empty(4)
+        hermite(float(s), float(self.L[e]), N, dN, ddN)
+        return dN[0] * x[o:o + 3] + dN[1] * x[o + 4:o + 7] + dN[2] * x[o + 7:o + 10] + dN[3] * x[o + 11:o + 14]
+
+    def angular_momentum(self, q, v, point=(0.0, 0.0, 0.0)):
+        """Angular momentum about point (kg m^2/s, 3-vector) of the model's kinetic energy: sum over Gauss
+        points of rho A (r - p) x r_dot + rho I r' x r'_dot + rho J w t, plus lumped masses and polar
+        inertias (spin w of the node's slope frame). Uses the physical spin w (see spin_rate) and no added
+        fluid mass. Conserved about t0 for a free beam with velocity_terms on (Noether)."""
+        from drill_twin.physics.ancf_element import hermite
+        p0 = np.asarray(point, dtype=float)
+        H = np.zeros(3)
+        N, dN, ddN = np.empty(4), np.empty(4), np.empty(4)
+        for e in range(self.ne):
+            o = NDOF_NODE * e
+            for s, wg in zip(self.gs_m, self.gw_m):
+                hermite(float(s), float(self.L[e]), N, dN, ddN)
+                pos = lambda x, B: B[0] * x[o:o + 3] + B[1] * x[o + 4:o + 7] + B[2] * x[o + 7:o + 10] + \
+                    B[3] * x[o + 11:o + 14]
+                r, rd, a, ad = pos(q, N), pos(v, N), pos(q, dN), pos(v, dN)
+                ell = np.linalg.norm(a)
+                t = a / ell
+                g = -np.cross(self.t0, a) / (ell * (ell + self.t0 @ a))
+                w = 0.5 * (1 - s) * v[o + 3] + 0.5 * (1 + s) * v[o + 10] + g @ ad
+                jw = 0.5 * wg * self.L[e]
+                H += jw * (self.rho_a[e] * np.cross(r - p0, rd) + self.rho_i[e] * np.cross(a, ad)
+                           + self.rho_j[e] * w * t)
+        for nd in range(self.nn):
+            o = NDOF_NODE * nd
+            m, J = self.point_mass[o], self.point_mass[o + 3]
+            if m:
+                H += m * np.cross(q[o:o + 3] - p0, v[o:o + 3])
+            if J:
+                a, ad = q[o + 4:o + 7], v[o + 4:o + 7]
+                ell = np.linalg.norm(a)
+                g = -np.cross(self.t0, a) / (ell * (ell + self.t0 @ a))
+                H += J * (v[o + 3] + g @ ad) * a / ell
+        return H
+
+    def mass_dense(self, solver_coordinates=False, q=None):
+        return asm.band_to_dense(self.mass_band(solver_coordinates, q=q))
 
     def set_rayleigh_damping(self, alpha_per_s=0.0, beta_s=0.0):
         """Material damping D = alpha M + beta K(q_ref) (constant, banded)."""
@@ -352,9 +444,10 @@ class AncfBeam:
         rows[:, 4:7] = rows[:, 4:7].max(axis=1, keepdims=True)
         return safety * 0.25 * dt * dt * np.maximum(rows.ravel(), 1e-300)
 
-    def kinetic_energy(self, v):
+    def kinetic_energy(self, v, q=None):
+        """1/2 v^T M v with the constant mass, or with M(q) when q is given and velocity_terms is on."""
         y = np.empty(self.n)
-        asm.band_matvec(self.mass_band(), v, y)
+        asm.band_matvec(self.mass_band(q=q), np.ascontiguousarray(v, dtype=float), y)
         return 0.5 * float(v @ y)
 
     def node_positions(self, q):

@@ -16,7 +16,9 @@ from drill_twin.physics.ancf_element import (
     element_force_jacobian_core,
     element_line_load,
     element_mass,
+    element_rotary,
     element_strains,
+    _rotary_point,
 )
 
 BAND = 2 * NDOF_NODE - 1  # 13: half bandwidth of a chain of 14-coordinate elements
@@ -94,6 +96,61 @@ def assemble_mass_band(L, rho_a, rho_j, rho_i, added_a, t_lat, gs, gw, n, ab):
         for p in range(14):
             for qq in range(14):
                 ab[13 + p - qq, o + qq] += Me[p, qq]
+
+
+@njit(cache=True, error_model="numpy")
+def assemble_rotary(q, v, L, rho_j, node_j, t0, gs, gw, abM, tq, hv, abC):
+    """Velocity-dependent rotary inertia of the whole chain (element_rotary, plus lumped polar inertias
+    node_j (nn) kg m^2 on the nodes, spinning with their slope's frame): the q-dependent rotary mass
+    rho J c c^T into the band abM, dT/dq into tq, the quadratic-velocity force h = -Q_v (eq. 21) into hv and
+    its velocity Jacobian dh/dv into the band abC; all overwritten. Add abM to the constant mass without
+    its rho J and lumped polar terms (assemble_mass_band with rho_j = 0) to get M(q)."""
+    Me = np.empty((14, 14))
+    Ce = np.empty((14, 14))
+    te = np.empty(14)
+    he = np.empty(14)
+    c = np.empty(14)
+    u = np.empty(14)
+    cd = np.empty(14)
+    bA = np.empty(14)
+    g = np.empty(3)
+    G = np.empty((3, 3))
+    poff = np.array([4], dtype=np.int64)
+    toff = np.array([3], dtype=np.int64)
+    one = np.ones(1)
+    for r in range(abM.shape[0]):
+        for cc in range(abM.shape[1]):
+            abM[r, cc] = 0.0
+            abC[r, cc] = 0.0
+    for i in range(tq.shape[0]):
+        tq[i] = 0.0
+        hv[i] = 0.0
+    for e in range(L.shape[0]):
+        o = NDOF_NODE * e
+        element_rotary(q, v, o, L[e], rho_j[e], t0, gs, gw, Me, te, he, Ce)
+        for p in range(14):
+            tq[o + p] += te[p]
+            hv[o + p] += he[p]
+            for qq in range(14):
+                abM[13 + p - qq, o + qq] += Me[p, qq]
+                abC[13 + p - qq, o + qq] += Ce[p, qq]
+    for nd in range(node_j.shape[0]):
+        if node_j[nd] == 0.0:
+            continue
+        o = NDOF_NODE * nd
+        for p in range(14):
+            te[p] = 0.0
+            he[p] = 0.0
+            for qq in range(14):
+                Me[p, qq] = 0.0
+                Ce[p, qq] = 0.0
+        _rotary_point(q, v, o, poff, one, 1, toff, one, 1, t0, node_j[nd], Me, te, he, Ce, c, u, cd, bA, g, G)
+        for p in range(3, 7):
+            tq[o + p] += te[p]
+            hv[o + p] += he[p]
+            for qq in range(3, 7):
+                abM[13 + p - qq, o + qq] += Me[p, qq]
+                abC[13 + p - qq, o + qq] += Ce[p, qq]
 
 
 @njit(cache=True, error_model="numpy")

@@ -1869,3 +1869,158 @@ def element_line_load(L, wvec, gs, gw, Q):
         for k in range(4):
             for c in range(3):
                 Q[_POS_OFF[k] + c] += w * N[k] * wvec[c]
+
+
+# ---- velocity-dependent rotary inertia (eq. 6 J terms with their q dependence, eq. 21) --------------------
+# The section's kinetic energy is 1/2 rho I |r'_dot|^2 (bending rotary inertia, constant, in element_mass) plus
+# 1/2 rho J w^2 with w the spin of the material frame about the pipe axis. With the twist measured from the
+# frame carried from t0 onto t by the smallest rotation (see the module docstring), that spin is
+#     w = theta_dot + g(a) . a_dot,     g(a) = -(t0 x a) / (|a| (|a| + t0.a)),   a = r',
+# the time analogue of the twist rate k1 = theta' + g(a) . r'' used by the elastic force (the same frame seen
+# along l or along t). So rho J w^2 = q_dot^T (rho J c c^T) q_dot with c = N_theta + B_a^T g(a): the mass matrix
+# depends on q through g(a) only, and the Lagrange equations give the quadratic-velocity force of eq. 21,
+#     h(q, v) = M_dot v - dT/dq = rho J [w B_a^T (G - G^T) a_dot + c (a_dot . G a_dot)],   G = dg/da,
+# whose first term is the gyroscopic coupling (for a straight shaft along t0, G - G^T = -[t0]x: the classical
+# spin * polar-inertia gyroscopic matrix on the lateral slopes). Exact for a round section (J_yy = J_zz), as a
+# drill pipe is; the m/n split of eq. 6 for non-round sections is not carried (bending rotary inertia uses
+# |r'_dot|^2, the Rayleigh-beam form, which differs from rho I |t_dot|^2 by O(axial strain)).
+
+
+@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _spin_connection(a0, a1, a2, t0, g, G):
+    """g(a) = -(t0 x a) / D, D = |a| (|a| + t0.a), and its Jacobian G[i, j] = dg_i / da_j."""
+    ell = sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    ta = t0[0] * a0 + t0[1] * a1 + t0[2] * a2
+    D = ell * (ell + ta)
+    iD = 1.0 / D
+    w0 = t0[1] * a2 - t0[2] * a1
+    w1 = t0[2] * a0 - t0[0] * a2
+    w2 = t0[0] * a1 - t0[1] * a0
+    g[0] = -w0 * iD
+    g[1] = -w1 * iD
+    g[2] = -w2 * iD
+    # dD/da = a (2 |a| + t0.a) / |a| + |a| t0
+    f = (2.0 * ell + ta) / ell
+    dD0 = a0 * f + ell * t0[0]
+    dD1 = a1 * f + ell * t0[1]
+    dD2 = a2 * f + ell * t0[2]
+    # d(t0 x a)/da = [t0]x
+    G[0, 0] = 0.0
+    G[0, 1] = t0[2] * iD
+    G[0, 2] = -t0[1] * iD
+    G[1, 0] = -t0[2] * iD
+    G[1, 1] = 0.0
+    G[1, 2] = t0[0] * iD
+    G[2, 0] = t0[1] * iD
+    G[2, 1] = -t0[0] * iD
+    G[2, 2] = 0.0
+    iD2 = iD * iD
+    G[0, 0] += w0 * dD0 * iD2
+    G[0, 1] += w0 * dD1 * iD2
+    G[0, 2] += w0 * dD2 * iD2
+    G[1, 0] += w1 * dD0 * iD2
+    G[1, 1] += w1 * dD1 * iD2
+    G[1, 2] += w1 * dD2 * iD2
+    G[2, 0] += w2 * dD0 * iD2
+    G[2, 1] += w2 * dD1 * iD2
+    G[2, 2] += w2 * dD2 * iD2
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _rotary_point(q, v, base, poff, pw, npos, toff, tw, nth, t0, scale, M, tq, hv, C, c, u, cd, bA, g, G):
+    """One quadrature point (or a lumped node) of the spin kinetic energy 1/2 scale w^2: the slope a is
+    sum_k pw[k] q[base + poff[k] : +3], the twist rate theta_dot sum_k tw[k] v[base + toff[k]]. Adds to the
+    local (14) arrays: M += scale c c^T, tq += dT/dq = scale w B^T G^T a_dot, hv += h (see above),
+    C += dh/dv = scale [B^T A a_dot c^T + w B^T A B + c (a_dot^T (G + G^T) B)], A = G - G^T. Returns w."""
+    a0 = 0.0; a1 = 0.0; a2 = 0.0
+    d0 = 0.0; d1 = 0.0; d2 = 0.0
+    for k in range(npos):
+        o = base + poff[k]
+        a0 += pw[k] * q[o]
+        a1 += pw[k] * q[o + 1]
+        a2 += pw[k] * q[o + 2]
+        d0 += pw[k] * v[o]
+        d1 += pw[k] * v[o + 1]
+        d2 += pw[k] * v[o + 2]
+    th = 0.0
+    for k in range(nth):
+        th += tw[k] * v[base + toff[k]]
+    _spin_connection(a0, a1, a2, t0, g, G)
+    w = th + g[0] * d0 + g[1] * d1 + g[2] * d2
+    Gv0 = G[0, 0] * d0 + G[0, 1] * d1 + G[0, 2] * d2
+    Gv1 = G[1, 0] * d0 + G[1, 1] * d1 + G[1, 2] * d2
+    Gv2 = G[2, 0] * d0 + G[2, 1] * d1 + G[2, 2] * d2
+    GT0 = G[0, 0] * d0 + G[1, 0] * d1 + G[2, 0] * d2
+    GT1 = G[0, 1] * d0 + G[1, 1] * d1 + G[2, 1] * d2
+    GT2 = G[0, 2] * d0 + G[1, 2] * d1 + G[2, 2] * d2
+    aGa = d0 * Gv0 + d1 * Gv1 + d2 * Gv2
+    for p in range(14):
+        c[p] = 0.0
+        u[p] = 0.0
+        cd[p] = 0.0
+        bA[p] = 0.0
+    for k in range(nth):
+        c[toff[k]] += tw[k]
+    for k in range(npos):
+        o = poff[k]
+        c[o] += pw[k] * g[0]
+        c[o + 1] += pw[k] * g[1]
+        c[o + 2] += pw[k] * g[2]
+        u[o] += pw[k] * GT0
+        u[o + 1] += pw[k] * GT1
+        u[o + 2] += pw[k] * GT2
+        cd[o] += pw[k] * Gv0
+        cd[o + 1] += pw[k] * Gv1
+        cd[o + 2] += pw[k] * Gv2
+        bA[o] += pw[k] * (Gv0 - GT0)  # B^T (G - G^T) a_dot
+        bA[o + 1] += pw[k] * (Gv1 - GT1)
+        bA[o + 2] += pw[k] * (Gv2 - GT2)
+    sw = scale * w
+    for p in range(14):
+        tq[p] += sw * u[p]
+        hv[p] += sw * bA[p] + scale * aGa * c[p]
+        sc = scale * c[p]
+        sb = scale * bA[p]
+        for r in range(14):
+            M[p, r] += sc * c[r]
+            C[p, r] += sb * c[r] + sc * (u[r] + cd[r])
+    for k in range(npos):
+        ok = poff[k]
+        for l in range(npos):
+            ol = poff[l]
+            f = sw * pw[k] * pw[l]
+            for i in range(3):
+                for j in range(3):
+                    C[ok + i, ol + j] += f * (G[i, j] - G[j, i])
+    return w
+
+
+@njit(cache=True, error_model="numpy")
+def element_rotary(q, v, o, L, rho_j, t0, gs, gw, M, tq, hv, C):
+    """Spin kinetic energy terms of one element (coordinates q[o:o+14], velocities v[o:o+14]): the
+    q-dependent rotary mass rho J c c^T (M), dT/dq (tq), the quadratic-velocity force h = -Q_v (hv) and
+    dh/dv (C), all overwritten (14, 14 x 14). See the block comment above _spin_connection."""
+    N = np.empty(4)
+    dN = np.empty(4)
+    ddN = np.empty(4)
+    c = np.empty(14)
+    u = np.empty(14)
+    cd = np.empty(14)
+    bA = np.empty(14)
+    g = np.empty(3)
+    G = np.empty((3, 3))
+    tw = np.empty(2)
+    toff = np.array([3, 10], dtype=np.int64)
+    for p in range(14):
+        tq[p] = 0.0
+        hv[p] = 0.0
+        for r in range(14):
+            M[p, r] = 0.0
+            C[p, r] = 0.0
+    for k in range(gs.shape[0]):
+        s = gs[k]
+        hermite(s, L, N, dN, ddN)
+        tw[0] = 0.5 * (1.0 - s)
+        tw[1] = 0.5 * (1.0 + s)
+        _rotary_point(q, v, o, _POS_OFF, dN, 4, toff, tw, 2, t0, rho_j * gw[k] * 0.5 * L, M, tq, hv, C,
+                      c, u, cd, bA, g, G)

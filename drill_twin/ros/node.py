@@ -246,11 +246,13 @@ class DrillTwinNode(Node):
         self._next_stick_slip_ns = 0
         self._workers = ThreadPoolExecutor(max_workers=1, thread_name_prefix="stick_slip")
         self._indicator_job = None
+        self._indicator_due = False
         self._indicator_stamp_ns = 0
         self._next_diag_ns = 0
         self._diag_mark = (0, 0)          # guard events, solver failures at the last diagnostics
         self._last_diag_wall = 0.0
         self._last_output: dict | None = None
+        self._closed_summary = False
         self._frames_published = 0
         self._stats_file = p["stats_file"]
         self.recorder = None
@@ -392,9 +394,9 @@ class DrillTwinNode(Node):
         if stamp_ns >= self._next_diag_ns or urgent:
             self._publish_diagnostics(stamp_ns)
             self._next_diag_ns = stamp_ns + self.diag_every * self.pacer.period_ns
-        # last: a new indicator job then runs in the slack after this frame's work
         self._stick_slip(stamp_ns, due=out is not None and stamp_ns >= self._next_stick_slip_ns)
         self.pacer.end_tick()
+        self._start_indicator_job()   # after the frame: the worker runs in the slack before the next deadline
 
     # -- publishing -----------------------------------------------------------------------------------------
     @staticmethod
@@ -419,7 +421,7 @@ class DrillTwinNode(Node):
         for name in ("hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm",
                      "bit_depth_m", "hole_depth_m", "motor_current_a", "hook_velocity_m_s"):
             setattr(st, name, float(out[name]))
-        st.hook_position_m = float(out.get("hook_position_m", self.twin.model.z_hook_m))
+        st.hook_position_m = float(out["hook_position_m"])
         st.rop_m_s = float(out["rop_m_h"]) / 3600.0
         st.on_bottom = bool(out["wob_n"] > 100.0)
         st.model = self.fidelity
@@ -443,6 +445,11 @@ class DrillTwinNode(Node):
             self._publish_stick_slip(self.twin.indicators(), stamp_ns)
         elif self._indicator_job is None:          # still busy with the previous window: skip this one
             self._indicator_stamp_ns = stamp_ns
+            self._indicator_due = True             # submitted after the frame (_start_indicator_job)
+
+    def _start_indicator_job(self) -> None:
+        if self._indicator_due:
+            self._indicator_due = False
             self._indicator_job = self._workers.submit(self.twin.indicators)
 
     def _publish_stick_slip(self, ind, stamp_ns: int) -> None:
@@ -557,6 +564,15 @@ class DrillTwinNode(Node):
     def close(self) -> None:
         """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
         self._workers.shutdown(wait=True, cancel_futures=True)
+        if self._last_output is not None and not self._closed_summary:
+            self._closed_summary = True
+            pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()
+            self.get_logger().info(
+                f"stopped at t = {pace['sim_time_s']:.2f} s simulated: RTF {pace['rtf']:.3f}, "
+                f"{self._frames_published} frames, {pace['overruns']} overruns, "
+                f"{inputs['rejected']} inputs rejected; last: hookload {out['hookload_n'] / 1e3:.1f} kN, "
+                f"surface torque {out['surface_torque_nm'] / 1e3:.2f} kN m, bit {out['bit_rpm']:.1f} rpm, "
+                f"WOB {out['wob_n'] / 1e3:.1f} kN")
         if self.recorder is not None:
             try:
                 self.recorder.close()

@@ -1,4 +1,5 @@
-"""Implicit midpoint rule for M q'' + D q' + F(q) = 0 with a constant banded mass matrix: a simple,
+"""Implicit midpoint rule for M q'' + D q' + F(q) = 0 with a constant banded mass matrix (and, for the exact
+rotary inertia with its quadratic-velocity terms, VariableMassMidpoint and BDF2 with M(q)): a simple,
 symplectic, second-order test integrator (no numerical damping, energy error bounded without drift),
 used to verify that the beam's forces are conservative and to run prescribed-motion cases.
 
@@ -160,15 +161,26 @@ class BDF2(ImplicitMidpoint):
     step is an implicit-midpoint step.
         v1 = (3 q1 - 4 q0 + q_-1) / (2 h),  a1 = (3 v1 - 4 v0 + v_-1) / (2 h),  M a1 + D v1 + F(q1) = 0."""
 
-    def __init__(self, *args, **kw):
+    def __init__(self, *args, mass=None, kinetic=None, **kw):
+        """mass, kinetic: optional callables for a configuration-dependent mass (as VariableMassMidpoint):
+        then M(q1) a1 + h(q1, v1) + D v1 + F(q1) = 0 (h = -Q_v of eq. 21), and the first step is a
+        VariableMassMidpoint step."""
         kw.pop("energy", None)
         kw.pop("force", None)
         super().__init__(*args, **kw)
         self._prev = None  # (q_-1, v_-1, h)
+        self.mass = mass
+        self.kinetic = kinetic
+
+    def _velocity(self, q, p):
+        return VariableMassMidpoint._velocity(self, q, p)
 
     def step(self, t, q0, v0, h):
         if self._prev is None or abs(self._prev[2] - h) > 1e-12 * h:
-            q1, v1 = super().step(t, q0, v0, h)
+            if self.mass is not None:  # momentum-form midpoint start (keeps second order with Q_v)
+                q1, v1 = VariableMassMidpoint.step(self, t, q0, v0, h)
+            else:
+                q1, v1 = super().step(t, q0, v0, h)
             self._prev = (np.array(q0, float), np.array(v0, float), h)
             return q1, v1
         qm1, vm1, _ = self._prev
@@ -185,7 +197,12 @@ class BDF2(ImplicitMidpoint):
             q1 = q0 + d
             v1 = (3.0 * q1 - 4.0 * q0 + qm1) / (2.0 * h)
             a1 = (3.0 * v1 - 4.0 * v0 + vm1) / (2.0 * h)
-            f = self.matvec(self.M, a1)
+            if self.mass is not None:
+                Mq, Ms = self.mass(q1)
+                _, hv, Cs = self.kinetic(q1, v1)
+                f = self.matvec(Mq, a1) + hv
+            else:
+                f = self.matvec(self.M, a1)
             if self.D is not None:
                 f += self.matvec(self.D, v1)
             r = self.to_solver(f) + self.residual(q1)
@@ -197,7 +214,10 @@ class BDF2(ImplicitMidpoint):
                 raise SolverError(f"BDF2: residual not finite at t={t:.6g} s")
             if rn <= self.rtol * scale:
                 break
-            J = self.jacobian(q1) + (9.0 / (4.0 * h * h)) * self.Ms
+            if self.mass is not None:
+                J = self.jacobian(q1) + (9.0 / (4.0 * h * h)) * self._zero_held(Ms) + (1.5 / h) * self._zero_held(Cs)
+            else:
+                J = self.jacobian(q1) + (9.0 / (4.0 * h * h)) * self.Ms
             if self.Ds is not None:
                 J += (1.5 / h) * self.Ds
             dd = self.solve(J, r)
@@ -217,11 +237,96 @@ class BDF2(ImplicitMidpoint):
         return q1, v1
 
 
-def for_beam(beam, conserve_energy=True, method="midpoint", **kw) -> ImplicitMidpoint:
+class VariableMassMidpoint(ImplicitMidpoint):
+    """Implicit midpoint rule in momentum form for a configuration-dependent mass M(q) (the exact rotary
+    inertia with its quadratic-velocity terms, eq. 21): with p = M(q) v and T = 1/2 v^T M(q) v,
+        q1 - q0 = h v_m,  p1 - p0 = h [dT/dq(q_m, v_m) - F(q_m) - D v_m],  M(q_m) v_m = (p0 + p1) / 2,
+    i.e. the midpoint rule on Hamilton's equations (symplectic). It conserves every quadratic first integral
+    exactly, among them the angular momentum p . (A q + b) of a rotation symmetry, so a free spinning beam
+    keeps its angular momentum about t0 to the Newton tolerance; energy error O(h^2), bounded.
+    Unknown d = q1 - q0, residual (2/h) (M(q_m) d/h - p0) - dT/dq(q_m, d/h) + F(q_m) (+ D d/h);
+    Newton Jacobian 2 M(q_m)/h^2 + (dh/dv)/h + K/2 (the O(1) dT/dq-Hessian term left out).
+    mass(q) -> (M band in q space, M band in solver coordinates); kinetic(q, v) -> (dT/dq in q space,
+    h = -Q_v in q space, dh/dv band in solver coordinates). Held coordinates stay at rest (no prescribe)."""
+
+    def __init__(self, residual, jacobian, mass, kinetic, to_solver, solve, fixed, *, band, q_ref,
+                 damping_band=None, damping_band_solver=None, rtol=1e-10, max_iter=25):
+        Mq, Ms = mass(q_ref)
+        super().__init__(residual, jacobian, Mq, to_solver, solve, fixed, band=band, mass_band_solver=Ms,
+                         damping_band=damping_band, damping_band_solver=damping_band_solver, rtol=rtol,
+                         max_iter=max_iter)
+        self.mass = mass
+        self.kinetic = kinetic
+
+    def _velocity(self, q, p):
+        """v from M(q) v = p on the free coordinates (held ones at rest)."""
+        _, Ms = self.mass(q)
+        Ms = self._zero_held(Ms)
+        Ms[self.band, self.fixed] = 1.0
+        r = self.to_solver(p)
+        r[self.fixed] = 0.0
+        return self.solve(Ms, r)
+
+    def step(self, t, q0, v0, h):
+        q0 = np.asarray(q0, float)
+        v0 = np.asarray(v0, float)
+        M0, _ = self.mass(q0)
+        p0 = self.matvec(M0, v0)
+        d = h * v0
+        d[self.fixed] = 0.0
+        scale = max(float(np.linalg.norm(self.to_solver(p0))) / h, float(np.linalg.norm(self.residual(q0))), 1e-300)
+        qn = max(1.0, float(np.linalg.norm(q0)))
+        rn = np.inf
+        for it in range(1, self.max_iter + 1):
+            qm = q0 + 0.5 * d
+            vm = d / h
+            Mq, Ms = self.mass(qm)
+            tq, _, Cs = self.kinetic(qm, vm)
+            Mv = self.matvec(Mq, vm)
+            f = (2.0 / h) * (Mv - p0) - tq
+            if self.D is not None:
+                f += self.matvec(self.D, vm)
+            r = self.to_solver(f) + self.residual(qm)
+            r[self.fixed] = 0.0
+            rn = float(np.linalg.norm(r))
+            if it == 1:
+                scale = max(scale, rn)
+            if not np.isfinite(rn):
+                raise SolverError(f"implicit midpoint (variable mass): residual not finite at t={t:.6g} s")
+            if rn <= self.rtol * scale:
+                break
+            J = 0.5 * self.jacobian(qm) + (2.0 / h**2) * self._zero_held(Ms) + self._zero_held(Cs) / h
+            if self.Ds is not None:
+                J += self.Ds / h
+            dd = self.solve(J, r)
+            dd[self.fixed] = 0.0
+            d -= dd
+            if float(np.linalg.norm(dd)) <= 1e-13 * qn:
+                qm = q0 + 0.5 * d
+                Mv = self.matvec(self.mass(qm)[0], d / h)
+                break
+        else:
+            raise SolverError(f"implicit midpoint (variable mass): Newton did not converge at t={t:.6g} s "
+                              f"(|r| = {rn:.3e}, scale {scale:.3e})")
+        self.stats.steps += 1
+        self.stats.newton_iterations += it - 1
+        self.stats.max_newton = max(self.stats.max_newton, it - 1)
+        self.stats.residual_norms.append(rn)
+        q1 = q0 + d
+        return q1, self._velocity(q1, 2.0 * Mv - p0)
+
+
+def for_beam(beam, conserve_energy=None, method="midpoint", **kw) -> ImplicitMidpoint:
     """ImplicitMidpoint wired to an AncfBeam-like object (residual/jacobian/solve_band/to_solver/mass_band,
     fixed mask, Rayleigh damping if set); kw goes to ImplicitMidpoint (prescribe, rtol, max_iter).
-    conserve_energy: discrete-gradient force with U = elastic energy - Q_const.q (needs no tip moments,
-    whose load is not conservative in this form)."""
+    conserve_energy (default on for the constant mass): discrete-gradient force with U = elastic energy -
+    Q_const.q (needs no tip moments, whose load is not conservative in this form).
+    With beam.velocity_terms on: method "midpoint" gives VariableMassMidpoint (momentum form, conserves the
+    angular momentum about t0; no discrete-gradient variant), "bdf2" the BDF2 with M(q) and Q_v."""
+    if getattr(beam, "velocity_terms", False):
+        return _for_beam_velocity_terms(beam, conserve_energy, method, **kw)
+    if conserve_energy is None:
+        conserve_energy = True
     if conserve_energy:
         if beam.moments:
             raise SolverError("implicit midpoint: conserve_energy needs a beam without follower tip moments")
@@ -237,6 +342,46 @@ def for_beam(beam, conserve_energy=True, method="midpoint", **kw) -> ImplicitMid
                             beam.to_solver, beam.solve_band, beam.fixed, band=beam_band(beam),
                             mass_band_solver=beam.mass_band(solver_coordinates=True), damping_band=D,
                             damping_band_solver=Ds, **kw)
+
+
+def _beam_mass_kinetic(beam):
+    def mass(q):
+        Mq = beam.mass_band(q=q)
+        Ms = Mq.copy()
+        beam._band_to_solver(Ms)
+        return Mq, Ms
+
+    def kinetic(q, v):
+        _, tq, hv, C = beam.rotary_terms(q, v)
+        beam._band_to_solver(C)
+        return tq, hv, C
+
+    return mass, kinetic
+
+
+def _for_beam_velocity_terms(beam, conserve_energy, method, **kw):
+    if conserve_energy:
+        raise SolverError("implicit midpoint: with velocity_terms the energy-conserving (discrete-gradient) "
+                          "variant is not available; use the momentum-form midpoint (conserve_energy=None)")
+    if kw.get("prescribe") is not None:
+        raise SolverError("velocity_terms integrators: prescribed coordinates are not supported (held ones rest)")
+    kw.pop("prescribe", None)
+    mass, kinetic = _beam_mass_kinetic(beam)
+    D = Ds = None
+    if getattr(beam, "alpha_m", 0.0) or getattr(beam, "beta_k", 0.0):
+        D = beam.damping_band()
+        Ds = D.copy()
+        beam._band_to_solver(Ds)
+    if method == "midpoint":
+        return VariableMassMidpoint(lambda q: beam.residual(q), lambda q: beam.jacobian(q), mass, kinetic,
+                                    beam.to_solver, beam.solve_band, beam.fixed, band=beam_band(beam),
+                                    q_ref=beam.q_ref, damping_band=D, damping_band_solver=Ds, **kw)
+    if method == "bdf2":
+        return BDF2(lambda q: beam.residual(q), lambda q: beam.jacobian(q), beam.mass_band(), beam.to_solver,
+                    beam.solve_band, beam.fixed, band=beam_band(beam),
+                    mass_band_solver=beam.mass_band(solver_coordinates=True), damping_band=D,
+                    damping_band_solver=Ds, mass=mass, kinetic=kinetic, **kw)
+    raise SolverError(f"unknown method {method!r}; choose midpoint or bdf2")
 
 
 def beam_band(beam) -> int:

@@ -158,6 +158,7 @@ class Twin:
         v_hook1 = self.model.input_at(K.IN_V_HOOK, self.solver.t)
         self.model.z_hook_m += 0.5 * (v_hook0 + v_hook1) * dt
         out = self.model.outputs(self.solver.t, y)
+        out["hook_position_m"] = self.model.z_hook_m  # drawworks end: integral of hook velocity, + down
         for name, val in out.items():
             if not np.isfinite(val):
                 from drill_twin.errors import SolverError

@@ -197,20 +197,70 @@ def bending_frequency(ne=20, length=100.0, k=1, direction=(1.0, 0.0, 0.0), t0=No
     return _case(ref, _find_mode(b, b.q_ref, ref), 1e-4, f"cantilever bending mode {k} (Hz)")
 
 
-def orientation_frequencies(ne=10, length=100.0):
+def orientation_frequencies(ne=10, length=100.0, velocity_terms=False):
     """The frame is regular: vertical, inclined and horizontal strings, twist always measured from a
-    vertical reference t0 = -z, give the same lowest 12 frequencies."""
+    vertical reference t0 = -z, give the same lowest 12 frequencies. With velocity_terms the mass matrix
+    carries the reference frame's spin (M(q_ref) of eq. 6), which removes most of the remaining spread."""
     out = []
     for d in ((0, 0, -1.0), (0.6, 0.3, -0.74), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0 - 1e-3)):
-        b = _fixed_free(ne, length, d, t0=(0.0, 0.0, -1.0)) if d[2] < 0.5 else None
-        if b is None:  # pointing up: 180 degrees from t0 is the one singular direction; use t0 = +x
-            b = _fixed_free(ne, length, d, t0=(1.0, 0.0, 0.0))
+        if d[2] < 0.5:
+            b = pipe(np.full(ne, length / ne), direction=d, t0=(0.0, 0.0, -1.0), velocity_terms=velocity_terms)
+        else:  # pointing up: 180 degrees from t0 is the one singular direction; use t0 = +x
+            b = pipe(np.full(ne, length / ne), direction=d, t0=(1.0, 0.0, 0.0), velocity_terms=velocity_terms)
+        b.clamp(0)
         out.append(natural_frequencies(b, b.q_ref, 12)[0])
     out = np.array(out)
     spread = np.abs(out - out[0]).max(axis=0) / out[0]
+    if velocity_terms:
+        return _case(0.0, spread.max(), 1e-5, "max relative spread of 12 frequencies over 4 orientations with "
+                     f"the exact spin inertia M(q) (mode 1: {spread[0]:.1e})", absolute=True)
     return _case(0.0, spread.max(), 1e-4, "max relative spread of 12 frequencies over 4 orientations "
                  f"(mode 1: {spread[0]:.1e}); the rest is the constant mass matrix, which leaves out the "
                  "reference frame's spin in the twist kinetic energy", absolute=True)
+
+
+def spinning_shaft(ne=16, rho_i=0.01, rho_j=0.02, length=1.0):
+    """Simply supported spinning shaft (EI = rho A = 1, polar inertia rho J, bending rotary inertia rho I):
+    AncfBeam with velocity_terms, positions held at both ends, twist held (decoupled in the linearisation)."""
+    b = AncfBeam.straight(np.full(ne, length / ne), 1e4, 1.0, 1.0, 1.0, rho_j, direction=(1.0, 0.0, 0.0),
+                          rho_i=rho_i, velocity_terms=True)
+    for node in (0, ne):
+        b.hold(node, ("x", "y", "z"))
+    for node in range(ne + 1):
+        b.hold(node, ("theta",))
+    return b
+
+
+def whirl_reference(n, spin, rho_i=0.01, rho_j=0.02, length=1.0, EI=1.0, rho_a=1.0):
+    """(backward, forward) whirl angular frequencies (rad/s) of mode n of a simply supported spinning
+    Rayleigh shaft: with k = n pi / L, (rho A + rho I k^2) w^2 -/+ rho J Omega k^2 w - EI k^4 = 0. For rho I = 0
+    this is w / w0 = sqrt(lambda^2 + 1) -/+ lambda, lambda = Omega rho J / (2 sqrt(EI rho A)),
+    w0 = k^2 sqrt(EI / rho A) (Gibert, as code_aster validation test v2.02.141 quotes it)."""
+    k = n * math.pi / length
+    a = rho_a + rho_i * k * k
+    b = rho_j * spin * k * k
+    root = math.sqrt(b * b + 4.0 * a * EI * k**4)
+    return (root - b) / (2.0 * a), (root + b) / (2.0 * a)
+
+
+def whirl_split(spin=50.0, n=1, rho_i=0.01, ne=16):
+    """Forward/backward whirl split of mode n at spin Omega (rad/s): both frequencies against the closed form;
+    error is the larger of the two relative errors, and the whirl sense of each must be right."""
+    from drill_twin.models.linearise import whirl_frequencies
+
+    b = spinning_shaft(ne, rho_i)
+    wb, wf = whirl_reference(n, spin, rho_i)
+    f, sense = whirl_frequencies(b, b.q_ref, spin, 4 * n + 2)
+    w = 2 * math.pi * f
+    ib, jf = int(np.argmin(np.abs(w - wb))), int(np.argmin(np.abs(w - wf)))
+    err = max(abs(w[ib] - wb) / wb, abs(w[jf] - wf) / wf)
+    ok_sense = sense[ib] == -1 and sense[jf] == 1
+    r = _case(wf, w[jf], 1e-5, f"forward whirl w (rad/s) of mode {n} at Omega = {spin:g} rad/s, rho I = {rho_i:g}; "
+              f"backward {w[ib]:.6g} vs {wb:.6g}; max rel. error {err:.1e}; senses "
+              f"{'right' if ok_sense else 'WRONG'}")
+    r["rel_error"] = err
+    r["passed"] = bool(err <= 1e-5 and ok_sense)
+    return r
 
 
 def convergence_order(nes=(2, 4, 8)):
@@ -282,6 +332,10 @@ CASES = {
     "bending_frequency_1": bending_frequency,
     "bending_frequency_3": lambda: bending_frequency(k=3),
     "orientation_frequencies": orientation_frequencies,
+    "orientation_frequencies_exact_spin": lambda: orientation_frequencies(velocity_terms=True),
+    "whirl_split_rayleigh": whirl_split,
+    "whirl_split_euler_bernoulli": lambda: whirl_split(rho_i=0.0),
+    "whirl_split_mode_2": lambda: whirl_split(n=2, ne=32),
     "convergence_order_frequency": convergence_order,
     "convergence_order_static": convergence_order_static,
 }
