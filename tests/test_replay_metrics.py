@@ -52,3 +52,17 @@ def test_compare_rejects_mismatched_or_empty_input():
         compare(np.arange(3.0), np.arange(3.0), np.arange(4.0))
     with pytest.raises(InputError):
         compare(np.arange(3.0), np.full(3, np.nan), np.arange(3.0))
+
+
+def test_drive_filters_remove_spikes_and_keep_the_signal():
+    from drill_twin.bag.replay import despike, lowpass
+
+    t = np.arange(0, 4, 1e-3)
+    x = 80 + 40 * np.sin(2 * np.pi * 2.7 * t)
+    spiky = x.copy()
+    spiky[[500, 1700, 2900]] = -200.0  # isolated sensor spikes
+    clean = despike(t, spiky, 0.011)
+    np.testing.assert_allclose(clean, x, atol=0.5)
+    np.testing.assert_array_equal(despike(t, x, 0.011), x)  # nothing replaced without spikes
+    lp = lowpass(t, x + 20 * np.sin(2 * np.pi * 100 * t), 10.0)  # 100 Hz removed, 2.7 Hz kept, no lag
+    np.testing.assert_allclose(lp[200:-200], x[200:-200], atol=0.5)

@@ -211,15 +211,25 @@ def _state_signals(reader: BagReader, t_base_s: float) -> dict[str, Signal]:
     return {f: Signal(f, f"{T.STATE_TOPIC}.{f}", "state", tt, np.asarray(v)) for f, v in cols.items()}
 
 
-def despike(t: np.ndarray, v: np.ndarray, window_s: float) -> np.ndarray:
-    """Running median over window_s (odd number of samples): removes isolated sensor spikes."""
+def despike(t: np.ndarray, v: np.ndarray, window_s: float, n_sigma: float = 4.0) -> np.ndarray:
+    """Hampel filter: a sample further than n_sigma robust deviations (1.4826 x the running median absolute
+    deviation over window_s) from the running median is a spike and takes the median's value; all other
+    samples are kept, so sustained oscillations and the mean pass unchanged."""
     if window_s <= 0 or v.size < 3:
         return v
-    from scipy.signal import medfilt
+    from scipy.ndimage import median_filter
 
     dt = float(np.median(np.diff(t)))
     n = int(round(window_s / dt)) | 1
-    return medfilt(v, n) if n >= 3 else v
+    if n < 3:
+        return v
+    med = median_filter(v, size=n, mode="nearest")
+    dev = np.abs(v - med)
+    mad = median_filter(dev, size=n, mode="nearest")
+    spike = dev > n_sigma * 1.4826 * mad + 1e-12 * (1.0 + np.abs(med))
+    out = v.copy()
+    out[spike] = med[spike]
+    return out
 
 
 def lowpass(t: np.ndarray, v: np.ndarray, cutoff_hz: float | None) -> np.ndarray:

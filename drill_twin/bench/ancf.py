@@ -3,8 +3,10 @@
 Kernel cost at a given mesh (default 100 elements): elastic force and force + banded Jacobian for ours,
 Exudyn's ObjectANCFCable (no torsion) through MainSolverImplicitSecondOrder.ComputeODE2RHS and
 ComputeJacobianODE2RHS (EigenSparse). Accuracy: the cantilever (tip load), hanging pipe (buoyed weight)
-and torsion cases against their analytic values for several meshes, ours and Exudyn's cable where the
-cable can carry the case (Exudyn static solve). Writes ancf.json, ancf.md and ancf.png to --out.
+and torsion cases against their analytic values for several meshes, ours and Exudyn's side by side (static
+solves, wall time = model build + solve for both): the unit cantilever and the hanging pipe with
+ObjectANCFCable, the torsion case with ObjectBeamGeometricallyExact (the cable has no torsion). Exudyn runs
+in a temporary working directory with solution writing off. Writes ancf.json, ancf.md and ancf.png to --out.
 """
 from __future__ import annotations
 
@@ -121,14 +123,114 @@ def exudyn_cantilever(ne, load=1e-3):
     _no_solution_file(ss)
     ss.staticSolver.newton.relativeTolerance = 1e-9
     # Exudyn's default absolute tolerance (1e-10, force units) lies below the round-off of EA = 1e6 forces
-    # for >= 4 elements, so SolveStatic "failed"; 1e-8 still leaves the tip error at ~1e-7 (its own floor)
-    ss.staticSolver.newton.absoluteTolerance = 1e-8
+    # for >= 4 elements, so SolveStatic "failed"; 1e-8 fails from 32 elements, 1e-7 holds to 64 and still
+    # leaves the tip error at its floor (~1.1e-7, the same as ours)
+    ss.staticSolver.newton.absoluteTolerance = 1e-7
     ss.staticSolver.verboseMode = 0
     t = time.perf_counter()
     mbs.SolveStatic(ss)
     wall = time.perf_counter() - t
     z = mbs.GetNodeOutput(nodes[-1], exu.OutputVariableType.Position)[2]
     return -z, wall
+
+
+def _exu_static_settings(exu, atol):
+    ss = exu.SimulationSettings()
+    _no_solution_file(ss)
+    ss.staticSolver.newton.relativeTolerance = 1e-10
+    ss.staticSolver.newton.absoluteTolerance = atol
+    ss.staticSolver.verboseMode = 0
+    ss.linearSolverType = exu.LinearSolverType.EigenSparse
+    return ss
+
+
+def exudyn_hanging_pipe(ne, length=1000.0):
+    """The hanging-pipe case of drill_twin.verify.ancf_cases (5" pipe, 1000 m, buoyed weight, top clamped)
+    with Exudyn's ObjectANCFCable, its weight through LoadMassProportional at the buoyed gravity
+    g (1 - rho_mud / rho_steel). Returns (tip stretch m, reference w_b L^2 / (2 E A))."""
+    import exudyn as exu
+    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerNodeCoordinate, NodePointGround,
+                                      NodePointSlope1, ObjectANCFCable, ObjectConnectorCoordinate)
+    from drill_twin.verify import ancf_cases as vc
+
+    EA, EI, rho_a = vc.E_PA * vc.AREA, vc.E_PA * vc.I_BEND, vc.RHO * vc.AREA
+    g_b = vc.G_ACC * (1.0 - vc.RHO_MUD / vc.RHO)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    d = np.array([0.0, 0.0, -1.0])
+    le = length / ne
+    nodes = [mbs.AddNode(NodePointSlope1(referenceCoordinates=list(i * le * d) + list(d))) for i in range(ne + 1)]
+    for e in range(ne):
+        o = mbs.AddObject(ObjectANCFCable(nodeNumbers=[nodes[e], nodes[e + 1]], physicsLength=le,
+                                          physicsMassPerLength=rho_a, physicsBendingStiffness=EI,
+                                          physicsAxialStiffness=EA))
+        mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=o)),
+                                         loadVector=[0.0, 0.0, -g_b]))
+    mg = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
+    for c in (0, 1, 2, 3, 4):  # position and the lateral slope components; the slope's length stays free
+        mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[mg, mbs.AddMarker(MarkerNodeCoordinate(
+            nodeNumber=nodes[0], coordinate=c))]))
+    mbs.Assemble()
+    # absolute Newton tolerance at the round-off of EA-sized forces (Exudyn's 1e-10 default fails for >= 16)
+    mbs.SolveStatic(_exu_static_settings(exu, 1e-12 * EA))
+    z = mbs.GetNodeOutput(nodes[-1], exu.OutputVariableType.Position)[2]
+    return -(z + length), rho_a * g_b * length**2 / (2.0 * EA)
+
+
+def exudyn_torsion(ne, length=1000.0, torque_nm=2.0e3):
+    """The torsion case of drill_twin.verify.ancf_cases (5" pipe, 1000 m, tip torque) with Exudyn's
+    ObjectBeamGeometricallyExact (Euler-parameter rigid-body nodes, shear-deformable section diag(EA, GA,
+    GA, GJ, EI, EI)), root clamped by a GenericJoint. Returns (tip twist rad, reference T L / (G J))."""
+    import exudyn as exu
+    from exudyn.itemInterface import (GenericJoint, MarkerNodeRigid, NodePointGround, NodeRigidBodyEP,
+                                      ObjectBeamGeometricallyExact, Torque)
+    from drill_twin.verify import ancf_cases as vc
+
+    EA, EI, GJ, GA = vc.E_PA * vc.AREA, vc.E_PA * vc.I_BEND, vc.G_PA * vc.J_POLAR, vc.G_PA * vc.AREA
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    sec = exu.BeamSection()
+    sec.stiffnessMatrix = np.diag([EA, GA, GA, GJ, EI, EI])
+    sec.inertia = np.diag([vc.RHO * vc.J_POLAR, vc.RHO * vc.I_BEND, vc.RHO * vc.I_BEND])
+    sec.massPerLength = vc.RHO * vc.AREA
+    le = length / ne
+    nodes = [mbs.AddNode(NodeRigidBodyEP(referenceCoordinates=[i * le, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]))
+             for i in range(ne + 1)]
+    for e in range(ne):
+        mbs.AddObject(ObjectBeamGeometricallyExact(nodeNumbers=[nodes[e], nodes[e + 1]], physicsLength=le,
+                                                   sectionData=sec))
+    ground = mbs.AddNode(NodePointGround())
+    mbs.AddObject(GenericJoint(markerNumbers=[mbs.AddMarker(MarkerNodeRigid(nodeNumber=ground)),
+                                              mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))]))
+    mbs.AddLoad(Torque(markerNumber=mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[-1])),
+                       loadVector=[torque_nm, 0.0, 0.0]))
+    mbs.Assemble()
+    mbs.SolveStatic(_exu_static_settings(exu, 1e-12 * EA))
+    R = np.array(mbs.GetNodeOutput(nodes[-1], exu.OutputVariableType.RotationMatrix)).reshape(3, 3)
+    return math.atan2(R[2, 1], R[1, 1]), torque_nm * length / GJ
+
+
+def _peer_row(case, ne, code, fn):
+    """Run a peer case in a temporary working directory (Exudyn may write files there); failures are rows."""
+    import os
+    import tempfile
+    import warnings
+
+    cwd = os.getcwd()
+    try:
+        with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            os.chdir(tmp)
+            t = time.perf_counter()
+            val, ref = fn()
+            wall = time.perf_counter() - t
+        return {"case": case, "elements": ne, "code": code, "reference": ref, "result": val,
+                "rel_error": abs(val - ref) / abs(ref), "wall_s": wall}
+    except Exception as exc:  # peer failure is reported in the table
+        return {"case": case, "elements": ne, "code": code, "reference": None, "result": None, "rel_error": None,
+                "wall_s": None, "error": str(exc)}
+    finally:
+        os.chdir(cwd)
 
 
 def accuracy(meshes):
@@ -142,19 +244,16 @@ def accuracy(meshes):
             r = fn()
             rows.append({"case": name, "elements": ne, "code": "drill_twin", "reference": r["reference"],
                          "result": r["ours"], "rel_error": r["rel_error"], "wall_s": time.perf_counter() - t})
+            if name == "hanging_pipe":
+                rows.append(_peer_row(name, ne, "exudyn ANCFCable", lambda: exudyn_hanging_pipe(ne)))
+            elif name == "torsion":
+                rows.append(_peer_row(name, ne, "exudyn BeamGeometricallyExact", lambda: exudyn_torsion(ne)))
         ref = 1e-3 / 3.0
+        rows.append(_peer_row("cantilever_unit", ne, "exudyn ANCFCable", lambda: (exudyn_cantilever(ne)[0], ref)))
         try:
             t = time.perf_counter()
-            z, _ = exudyn_cantilever(ne)
-            rows.append({"case": "cantilever_unit", "elements": ne, "code": "exudyn ANCFCable", "reference": ref,
-                         "result": z, "rel_error": abs(z - ref) / ref, "wall_s": time.perf_counter() - t})
-        except Exception as exc:  # peer failure is reported in the table
-            rows.append({"case": "cantilever_unit", "elements": ne, "code": "exudyn ANCFCable", "reference": None,
-                         "result": None, "rel_error": None, "wall_s": None, "error": str(exc)})
-        try:
             r = vc._unit_cantilever(ne)
             r.add_point_force(ne, (0, 0, -1e-3))
-            t = time.perf_counter()
             res = vc._solve(r, atol=1e-9)  # the same absolute floor as Exudyn's (round-off of EA = 1e6 forces)
             z = -r.node_positions(res.q)[-1, 2]
             rows.append({"case": "cantilever_unit", "elements": ne, "code": "drill_twin", "reference": ref,
@@ -171,6 +270,7 @@ def measure(ne=100, repeats=200, meshes=(2, 4, 8, 16)):
         peer = exudyn_kernels(ne, repeats)
     except Exception as exc:
         peer = {"error": str(exc)}
+    accuracy(meshes[:1])  # warm-up: numba cache loads and Exudyn's first-call setup out of the wall times
     r = {"elements": ne, "ours": ours, "exudyn_cable": peer, "accuracy": accuracy(meshes),
          "machine": platform.processor() or platform.machine(), "python": platform.python_version(),
          "goals": {"force_us": GOAL_FORCE_US, "force_jacobian_us": GOAL_JAC_US,
@@ -198,6 +298,22 @@ def markdown(r):
         else:
             lines.append(f"| {a['case']} | {a['elements']} | {a['code']} | {a['reference']:.6g} | {a['result']:.6g} | "
                          f"{a['rel_error']:.2e} | {a['wall_s']:.3f} |")
+    lines += ["", "Side by side (same case, same mesh; wall = model build + static solve):", "",
+              "| case | elements | peer | drill_twin error | peer error | drill_twin wall (ms) | peer wall (ms) |",
+              "|---|---|---|---|---|---|---|"]
+    rows = r["accuracy"]
+    for a in rows:
+        if a["code"] == "drill_twin":
+            continue
+        mine = [b for b in rows
+                if b["code"] == "drill_twin" and b["case"] == a["case"] and b["elements"] == a["elements"]]
+        if not mine:
+            continue
+        m = mine[0]
+        fmt = lambda x, f: "failed" if x is None else format(x, f)
+        lines.append(f"| {a['case']} | {a['elements']} | {a['code']} | {fmt(m['rel_error'], '.2e')} | "
+                     f"{fmt(a['rel_error'], '.2e')} | {fmt(m['wall_s'] and 1e3 * m['wall_s'], '.2f')} | "
+                     f"{fmt(a['wall_s'] and 1e3 * a['wall_s'], '.2f')} |")
     return "\n".join(lines) + "\n"
 
 
@@ -209,7 +325,7 @@ def plot(r, path):
 
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for case in sorted({a["case"] for a in r["accuracy"]}):
-        for code in ("drill_twin", "exudyn ANCFCable"):
+        for code in ("drill_twin", "exudyn ANCFCable", "exudyn BeamGeometricallyExact"):
             pts = [(a["elements"], a["rel_error"]) for a in r["accuracy"]
                    if a["case"] == case and a["code"] == code and a["rel_error"]]
             if pts:

@@ -1,5 +1,6 @@
 """A beam (drill string) of ANCF elements built from arrays of section properties: the elastic force and
-exact Jacobian of eq. 11, the constant mass matrix with rotary inertia, buoyed weight, point loads, tip
+exact Jacobian of eq. 11, the constant mass matrix with rotary inertia (or, with velocity_terms, the exact
+q-dependent spin inertia of eq. 6 and its quadratic-velocity force of eq. 21), buoyed weight, point loads, tip
 moments, lumped inertias (BHA), clamps, Rayleigh damping, and the residual/Jacobian pair the static and
 dynamic solvers use. Coordinates node by node, 7 per node [x, y, z, theta, x', y', z'].
 """
@@ -139,7 +140,7 @@ class AncfBeam:
 
     @classmethod
     def from_scene(cls, scene, max_element_m=10.0, bha_element_m=None, *, clamp_top=True, weight=True,
-                   rotary_inertia=True, n_gauss=4):
+                   rotary_inertia=True, n_gauss=4, velocity_terms=False):
         """The scene's string hanging from the surface (no wellbore contact yet): one element per segment of
         drill_twin.string.discretise (element length per section, BHA finer), nodes on the well path
         (drill_twin.well.WellPath, x north, y east, z down) at the segments' MDs with the path's tangents,
@@ -161,7 +162,7 @@ class AncfBeam:
         beam = cls.from_curve(P, T, segs.ea_n, segs.ei_nm2, segs.gj_nm2, segs.linear_mass_kg_m,
                               segs.polar_inertia_kg_m, arc_lengths=segs.length_m,
                               rho_i=0.5 * segs.polar_inertia_kg_m if rotary_inertia else 0.0, t0=T[0],
-                              n_gauss=n_gauss)
+                              n_gauss=n_gauss, velocity_terms=velocity_terms)
         if weight:
             beam.add_weight(segs.buoyed_weight_n_m, (0.0, 0.0, 1.0))
         if clamp_top:

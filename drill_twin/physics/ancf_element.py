@@ -1,6 +1,7 @@
 """ANCF drillstring beam element (paper section 1): 7 coordinates per node [r (3), twist theta, r' (3)],
 Hermite cubic position and linear twist (eq. 4), elastic energy of eq. 11, its exact gradient and Hessian,
-constant mass matrix with rotary inertia and added fluid mass, gravity with buoyancy.
+constant mass matrix with rotary inertia and added fluid mass, the exact q-dependent spin inertia with its
+quadratic-velocity force (eqs. 6, 21; element_rotary), gravity with buoyancy.
 
 Material frame (replaces the paper's Euler-angle frame of eq. 1, singular for vertical pipe): the twist
 angle is measured from a frame carried from the string's reference tangent t0 (director m0) onto the
@@ -1823,7 +1824,8 @@ def element_mass(L, rho_a, rho_j, rho_i, added_a, t_lat, gs, gw, M):
     """Constant element mass matrix (14 x 14): rho A N^T N for the axis, added fluid mass added_a (kg/m)
     on the motion normal to t_lat (the element's reference tangent), rho I N'^T N' the section's bending
     rotary inertia, rho J_p for the twist (eq. 6 with the frame's geometric velocity terms left out, so M is
-    constant and can be factored once). Use >= 4 Gauss points (exact for the cubic products)."""
+    constant and can be factored once; element_rotary has them). Use >= 4 Gauss points (exact for the cubic
+    products)."""
     N = np.empty(4)
     dN = np.empty(4)
     ddN = np.empty(4)
