@@ -213,8 +213,8 @@ def _state_signals(reader: BagReader, t_base_s: float) -> dict[str, Signal]:
 
 def despike(t: np.ndarray, v: np.ndarray, window_s: float, n_sigma: float = 4.0) -> np.ndarray:
     """Hampel filter: a sample further than n_sigma robust deviations (1.4826 x the running median absolute
-    deviation over window_s) from the running median is a spike and takes the median's value; all other
-    samples are kept, so sustained oscillations and the mean pass unchanged."""
+    deviation over window_s, and at least 1 % of the signal's 1-99 % range) from the running median is a
+    spike and takes the median's value; all other samples are kept unchanged."""
     if window_s <= 0 or v.size < 3:
         return v
     from scipy.ndimage import median_filter
@@ -226,7 +226,8 @@ def despike(t: np.ndarray, v: np.ndarray, window_s: float, n_sigma: float = 4.0)
     med = median_filter(v, size=n, mode="nearest")
     dev = np.abs(v - med)
     mad = median_filter(dev, size=n, mode="nearest")
-    spike = dev > n_sigma * 1.4826 * mad + 1e-12 * (1.0 + np.abs(med))
+    floor = 0.01 * float(np.subtract(*np.percentile(v, [99, 1])))  # smooth turning points are not spikes
+    spike = dev > np.maximum(n_sigma * 1.4826 * mad, floor)
     out = v.copy()
     out[spike] = med[spike]
     return out
