@@ -140,3 +140,16 @@ def test_global_jacobian_band_matches_finite_differences():
     h = 1e-6
     Kfd = np.column_stack([(b.internal_force(q + h * e) - b.internal_force(q - h * e)) / (2 * h) for e in np.eye(b.n)])
     assert np.abs(K - Kfd).max() <= 1e-6 * np.abs(K).max()
+
+
+def test_global_force_is_energy_gradient_on_both_kernel_paths():
+    """The force-only and the force + Jacobian kernels (separate code paths) both give dU/dq of the chain."""
+    b = AncfBeam.straight(np.full(3, 0.7), 1e4, 2.0, 1.5, 1.0, 0.01, direction=(0.3, -0.2, -1.0))
+    assert np.all(b.mode == ae.MODE_ISO)
+    q = b.q_ref + 0.05 * np.random.default_rng(7).standard_normal(b.n)
+    f1 = b.internal_force(q)
+    f2, _ = b.internal_force_jacobian(q)
+    h = 1e-6
+    fd = np.array([(b.energy(q + h * e) - b.energy(q - h * e)) / (2 * h) for e in np.eye(b.n)])
+    assert np.abs(f1 - f2).max() <= 1e-12 * np.abs(f1).max()
+    assert np.abs(f1 - fd).max() <= 1e-7 * np.abs(f1).max()

@@ -175,9 +175,16 @@ def test_cli_replay_json_plot_and_errors(rig_bag, tmp_path, capsys):
 @pytest.mark.parametrize("bag,scene", [("tripping_vertical.mcap", "vertical.yaml"),
                                        ("drilling_stick_slip.mcap", "stick_slip_vertical_5000m.yaml")])
 def test_sample_bags_replay_to_their_recorded_state(bag, scene):
-    """bags/ holds recordings the twin made (bags/make_samples.py); replaying them must reproduce them."""
+    """bags/ holds recordings the twin made (bags/make_samples.py); replaying them must reproduce them.
+    A failure after a change of the model or of these scenes means the bags are stale: regenerate them."""
     res = replay(ROOT / "bags" / bag, ROOT / "config" / "scenes" / scene)
     assert {"hookload_n", "bit_rpm", "surface_torque_nm", "wob_n"} <= set(res.metrics)
     for name, m in res.metrics.items():
-        assert m["rmse"] <= 1e-9 * max(1.0, abs(m.get("measured", {}).get("max", 1.0)),
-                                       np.nanmax(np.abs(res.measured[name]))), name
+        scale = max(1.0, float(np.nanmax(np.abs(res.measured[name]))))
+        assert m["rmse"] <= 1e-9 * scale, f"{name}: bags/{bag} is stale, run python bags/make_samples.py"
+
+
+def test_speed_paces_the_replay_to_real_time(rig_bag):
+    res = replay(rig_bag[0], RIG, ReplayOptions(window=(0.0, 0.4), speed=1.0))
+    assert res.info["wall_s"] >= 0.4 * 0.98
+    assert res.info["rtf"] == pytest.approx(1.0, abs=0.1)

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CSV = ROOT.parent / "shared" / "data" / "ritto-testrig" / "run175_first30s.csv"
 SCENE = ROOT / "config" / "scenes" / "ritto_testrig.yaml"
 CALIBRATED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated.yaml"
-DRIVE = dict(despike_s=0.011, lowpass_hz=10.0)
+DRIVE = dict(lowpass_hz=10.0)
 
 pytestmark = pytest.mark.skipif(not CSV.is_file(), reason=f"test-rig data not found at {CSV}")
 
@@ -62,7 +62,7 @@ def test_calibration_improves_on_the_start_scene(rig_bag):
 
 @pytest.mark.slow
 def test_calibration_on_the_first_20_s_reproduces_the_committed_scene(rig_bag, tmp_path):
-    """The full fit (several minutes): same parameters as the committed calibrated scene, within 10 %."""
+    """The full fit (about 10 minutes): the parameters of the committed calibrated scene, within 10 %."""
     import yaml
 
     from drill_twin.bag.calibrate import calibrate
@@ -71,7 +71,7 @@ def test_calibration_on_the_first_20_s_reproduces_the_committed_scene(rig_bag, t
     names = ["bit_rock.mu_d", "bit_rock.a1", "bit_rock.a2", "model.structural_damping",
              "string[1].shear_modulus", "string[0].density"]
     res = calibrate(rig_bag, SCENE, (0.0, 20.0), names, opts=ReplayOptions(outputs=["bit_rpm", "bit_torque_nm"],
-                    **DRIVE), start={"model.structural_damping": 0.03}, diff_step=0.1, max_nfev=100, restarts=6)
+                    **DRIVE), objective="features", diff_step=0.1, max_nfev=80, restarts=4)
     committed = yaml.safe_load(CALIBRATED.read_text())
     for i, n in enumerate(names):
         assert res.fitted[i] == pytest.approx(get_param(committed, n), rel=0.1), n

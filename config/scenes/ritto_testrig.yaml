@@ -22,6 +22,9 @@
 #   are then calibrated with `drill-twin calibrate` (README).
 # - Damping: Kelvin-Voigt structural damping 0.02 s gives the first mode about 28 % damping, a start value
 #   for calibration (the shaft couplings and brake dominate the rig's damping, not the steel).
+# Replay it with `--lowpass 10` (zero-phase, mean-preserving): the top-speed sensor shows 10-15 ms dips to
+# about -200 rpm and, while the rig is stalled (28.1-29.5 s), chatters at 25 Hz around zero; a median
+# despike would bias that spell's mean speed upwards. The calibrated scene is ritto_testrig_calibrated.yaml.
 name: ritto_testrig
 well:
   profile: vertical

@@ -252,6 +252,9 @@ def write_scene(result: CalibrationResult, path: str | Path, *, note: str = "") 
              f"{result.window[0]:g}:{result.window[1]:g} s, outputs {', '.join(result.outputs)}",
              f"# ({datetime.date.today().isoformat()}; cost {result.cost_initial:.4g} -> {result.cost:.4g}, "
              f"{result.nfev} evaluations{'' if result.success else ', NOT converged: ' + result.message})"]
+    if result.info.get("scene_source"):
+        lines.append(f"# from scene {result.info['scene_source']} (see its comments for the physics); objective "
+                     f"{result.info.get('objective', 'trajectory')}, drive filter {result.info.get('drive_filter')}")
     for i, n in enumerate(result.names):
         unit = param_field(n).unit or ""
         unit = "" if unit == "dimensionless" else " " + unit

@@ -616,8 +616,6 @@ def record_twin(scene: str | Path | Mapping, path: str | Path, duration_s: float
     return {k: np.asarray(v) for k, v in rec.items()}
 
 
-__all__ = ["replay", "prepare", "ReplayOptions", "ReplayResult", "record_twin", "TwinBagWriter", "get_param", "set_param",
-           "param_field", "load_raw_scene", "build_scene", "open_replay_bag"]
 
 
 # --- overlay plots ---------------------------------------------------------------------------------------
@@ -672,3 +670,7 @@ def plot_replay(result: ReplayResult, path: str | Path, title: str = "", t_range
     finally:
         plt.close(fig)
     return path
+
+
+__all__ = ["replay", "prepare", "ReplayOptions", "ReplayResult", "record_twin", "TwinBagWriter", "plot_replay",
+           "get_param", "set_param", "param_field", "load_raw_scene", "build_scene", "open_replay_bag"]

@@ -2,7 +2,8 @@
 
 Kernel cost at a given mesh (default 100 elements): elastic force and force + banded Jacobian for ours,
 Exudyn's ObjectANCFCable (no torsion) through MainSolverImplicitSecondOrder.ComputeODE2RHS and
-ComputeJacobianODE2RHS (EigenSparse). Accuracy: the cantilever (tip load), hanging pipe (buoyed weight)
+ComputeJacobianODE2RHS (EigenSparse), timed in alternating blocks (see interleaved) so that load on a
+shared machine falls on both alike; median and minimum over blocks, speedup as the median per-block ratio. Accuracy: the cantilever (tip load), hanging pipe (buoyed weight)
 and torsion cases against their analytic values for several meshes, ours and Exudyn's side by side (static
 solves, wall time = model build + solve for both): the unit cantilever and the hanging pipe with
 ObjectANCFCable, the torsion case with ObjectBeamGeometricallyExact (the cable has no torsion). Exudyn runs
@@ -19,26 +20,135 @@ from pathlib import Path
 import numpy as np
 
 NAME = "ancf"
-HELP = "ANCF beam vs Exudyn: kernel cost at 100 elements and error vs analytic per mesh"
+HELP = "ANCF beam vs Exudyn: kernel cost at 100 elements (interleaved timing) and error vs analytic per mesh"
 GOAL_FORCE_US, GOAL_JAC_US = 15.0, 100.0
 GOAL_FORCE_X, GOAL_JAC_X = 2.0, 10.0
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--elements", type=int, default=100, metavar="N", help="mesh for the kernel timings")
-    parser.add_argument("--repeats", type=int, default=200, metavar="N", help="calls per timing sample")
+    parser.add_argument("--blocks", type=int, default=41, metavar="N",
+                        help="timed blocks per kernel and side, ours and Exudyn's taking turns (default 41)")
+    parser.add_argument("--block-ms", type=float, default=2.0, metavar="MS",
+                        help="target length of one timed block in ms (calls per block set from a trial run)")
     parser.add_argument("--meshes", default="2,4,8,16", help="comma-separated element counts for accuracy")
 
 
-def _best(fn, repeats, samples=7):
+def _calls_for(fn, block_s):
+    """Calls per block so that one block of fn lasts about block_s (from a short trial)."""
     fn()
-    best = math.inf
-    for _ in range(samples):
-        t = time.perf_counter()
-        for _ in range(repeats):
+    n, t = 1, 0.0
+    while True:
+        t0 = time.perf_counter()
+        for _ in range(n):
             fn()
-        best = min(best, (time.perf_counter() - t) / repeats)
-    return best * 1e6
+        t = time.perf_counter() - t0
+        if t > 0.2 * block_s or n >= 1 << 20:
+            return max(1, int(round(n * block_s / max(t, 1e-9))))
+        n *= 4
+
+
+def _block(fn, n):
+    t = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t) / n * 1e6
+
+
+def interleaved(ours, peer, blocks=41, block_s=2e-3):
+    """Time two callables in alternating blocks of calls (order swapped every block), so that load from
+    other processes on a shared machine falls on both sides alike. Returns per-call us as the median and
+    the minimum over the blocks for each side, and the per-block ratio peer / ours (its median is the
+    speedup reported: each ratio compares two blocks run back to back)."""
+    n_o = _calls_for(ours, block_s)
+    n_p = _calls_for(peer, block_s) if peer is not None else 0
+    to, tp = [], []
+    for b in range(blocks):
+        if peer is not None and b % 2:
+            tp.append(_block(peer, n_p))
+            to.append(_block(ours, n_o))
+        else:
+            to.append(_block(ours, n_o))
+            if peer is not None:
+                tp.append(_block(peer, n_p))
+    to = np.array(to)
+    r = {"ours_median_us": float(np.median(to)), "ours_min_us": float(to.min()), "ours_calls_per_block": n_o,
+         "blocks": blocks}
+    if peer is not None:
+        tp = np.array(tp)
+        ratio = tp / to
+        r.update({"peer_median_us": float(np.median(tp)), "peer_min_us": float(tp.min()), "peer_calls_per_block": n_p,
+                  "ratio_median": float(np.median(ratio)), "ratio_min": float(ratio.min()),
+                  "ratio_max": float(ratio.max()), "ratio_of_minima": float(tp.min() / to.min())})
+    return r
+
+
+def _exu_kernel_fns(ne):
+    """Exudyn's ObjectANCFCable chain (ne elements, EA = 1e6, EI = 1) at a perturbed state: the RHS and
+    RHS + Jacobian callables of MainSolverImplicitSecondOrder (EigenSparse)."""
+    exu, mbs, _ = _exu_cable(ne)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    _no_solution_file(ss)
+    ss.linearSolverType = exu.LinearSolverType.EigenSparse
+    solver = exu.MainSolverImplicitSecondOrder()
+    solver.InitializeSolver(mbs, ss)
+    n = mbs.systemData.ODE2Size()
+    q = np.array(mbs.systemData.GetODE2Coordinates()) + 1e-3 * np.random.default_rng(0).standard_normal(n)
+    mbs.systemData.SetODE2Coordinates(list(q))
+
+    def force():
+        solver.ComputeODE2RHS(mbs)
+
+    def force_jacobian():
+        solver.ComputeODE2RHS(mbs)
+        solver.ComputeJacobianODE2RHS(mbs, -1.0, 0.0, 1.0, 0)
+
+    return force, force_jacobian, {"coordinates": n, "version": exu.GetVersionString(), "_keep": (solver, mbs)}
+
+
+def _our_kernel_fns(ne):
+    from drill_twin.physics import ancf_assembly as asm
+    from drill_twin.verify.ancf_cases import pipe
+
+    b = pipe(np.full(ne, 1.0), direction=(1.0, 0.0, 0.0))
+    q = b.q_ref + 1e-3 * np.random.default_rng(0).standard_normal(b.n)
+    f = np.empty(b.n)
+    ab = np.empty((2 * asm.BAND + 1, b.n))
+    a = (b.L, b.EA, b.GJ, b.EIm, b.EIn, b.mode, b.t0, b.m0, b.ref, b.gs, b.gw)
+    return (lambda: asm.assemble_force(q, *a, f), lambda: asm.assemble_force_jacobian(q, *a, f, ab),
+            {"coordinates": b.n, "gauss_points": int(b.gs.size)})
+
+
+def kernels(ne=100, blocks=41, block_s=2e-3):
+    """Kernel costs, ours and Exudyn's cable interleaved block by block (see interleaved); Exudyn in a
+    temporary working directory."""
+    import os
+    import tempfile
+
+    of, ofj, oinfo = _our_kernel_fns(ne)
+    cwd = os.getcwd()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            os.chdir(tmp)
+            try:
+                pf, pfj, pinfo = _exu_kernel_fns(ne)
+                perr = None
+            except Exception as exc:  # peer failure is reported, ours still timed
+                pf = pfj = pinfo = None
+                perr = str(exc)
+            tf = interleaved(of, pf, blocks, block_s)
+            tj = interleaved(ofj, pfj, blocks, block_s)
+    finally:
+        os.chdir(cwd)
+    ours = {"force_us": tf["ours_median_us"], "force_min_us": tf["ours_min_us"],
+            "force_jacobian_us": tj["ours_median_us"], "force_jacobian_min_us": tj["ours_min_us"], **oinfo}
+    if perr is not None:
+        return ours, {"error": perr}, None
+    pinfo.pop("_keep")
+    peer = {"force_us": tf["peer_median_us"], "force_min_us": tf["peer_min_us"],
+            "force_jacobian_us": tj["peer_median_us"], "force_jacobian_min_us": tj["peer_min_us"], **pinfo}
+    return ours, peer, {"force": tf, "force_jacobian": tj}
 
 
 def _exu_cable(ne, length=1.0, EA=1e6, EI=1.0, rho_a=1.0, direction=(1.0, 0.0, 0.0), clamp=False):
@@ -69,38 +179,6 @@ def _exu_cable(ne, length=1.0, EA=1e6, EI=1.0, rho_a=1.0, direction=(1.0, 0.0, 0
             m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=c))
             mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[mgc, m]))
     return exu, mbs, nodes
-
-
-def exudyn_kernels(ne, repeats):
-    exu, mbs, _ = _exu_cable(ne)
-    mbs.Assemble()
-    ss = exu.SimulationSettings()
-    _no_solution_file(ss)
-    ss.linearSolverType = exu.LinearSolverType.EigenSparse
-    solver = exu.MainSolverImplicitSecondOrder()
-    solver.InitializeSolver(mbs, ss)
-    n = mbs.systemData.ODE2Size()
-    q = np.array(mbs.systemData.GetODE2Coordinates()) + 1e-3 * np.random.default_rng(0).standard_normal(n)
-    mbs.systemData.SetODE2Coordinates(list(q))
-    return {"force_us": _best(lambda: solver.ComputeODE2RHS(mbs), repeats),
-            "force_jacobian_us": _best(lambda: (solver.ComputeODE2RHS(mbs),
-                                                solver.ComputeJacobianODE2RHS(mbs, -1.0, 0.0, 1.0, 0)),
-                                       max(10, repeats // 10)),
-            "coordinates": n, "version": exu.GetVersionString()}
-
-
-def our_kernels(ne, repeats):
-    from drill_twin.physics import ancf_assembly as asm
-    from drill_twin.verify.ancf_cases import pipe
-
-    b = pipe(np.full(ne, 1.0), direction=(1.0, 0.0, 0.0))
-    q = b.q_ref + 1e-3 * np.random.default_rng(0).standard_normal(b.n)
-    f = np.empty(b.n)
-    ab = np.empty((2 * asm.BAND + 1, b.n))
-    a = (b.L, b.EA, b.GJ, b.EIm, b.EIn, b.mode, b.t0, b.m0, b.ref, b.gs, b.gw)
-    return {"force_us": _best(lambda: asm.assemble_force(q, *a, f), repeats),
-            "force_jacobian_us": _best(lambda: asm.assemble_force_jacobian(q, *a, f, ab), repeats),
-            "coordinates": b.n, "gauss_points": int(b.gs.size)}
 
 
 def _no_solution_file(ss):
@@ -264,33 +342,41 @@ def accuracy(meshes):
     return rows
 
 
-def measure(ne=100, repeats=200, meshes=(2, 4, 8, 16)):
-    ours = our_kernels(ne, repeats)
-    try:
-        peer = exudyn_kernels(ne, repeats)
-    except Exception as exc:
-        peer = {"error": str(exc)}
+def measure(ne=100, blocks=41, meshes=(2, 4, 8, 16), block_s=2e-3):
+    ours, peer, timing = kernels(ne, blocks, block_s)
     accuracy(meshes[:1])  # warm-up: numba cache loads and Exudyn's first-call setup out of the wall times
     r = {"elements": ne, "ours": ours, "exudyn_cable": peer, "accuracy": accuracy(meshes),
          "machine": platform.processor() or platform.machine(), "python": platform.python_version(),
          "goals": {"force_us": GOAL_FORCE_US, "force_jacobian_us": GOAL_JAC_US,
                    "force_speedup": GOAL_FORCE_X, "jacobian_speedup": GOAL_JAC_X}}
-    if "force_us" in peer:
-        r["speedup"] = {"force": peer["force_us"] / ours["force_us"],
-                        "force_jacobian": peer["force_jacobian_us"] / ours["force_jacobian_us"]}
+    if timing is not None:
+        r["timing"] = timing
+        # speedup: median over blocks of (peer block / the adjacent ours block)
+        r["speedup"] = {"force": timing["force"]["ratio_median"],
+                        "force_jacobian": timing["force_jacobian"]["ratio_median"]}
+    r["timing_method"] = (f"{blocks} blocks per kernel and side of about {1e3 * block_s:g} ms each, ours and "
+                          "Exudyn's alternating (order swapped every block) in one process; per-call time = "
+                          "block time / calls; median and minimum over blocks; speedup = median over blocks of "
+                          "Exudyn's block / the adjacent ours block")
     return r
 
 
 def markdown(r):
     o, p = r["ours"], r["exudyn_cable"]
     lines = [f"# ANCF beam bench ({r['elements']} elements)", "",
-             "| kernel | drill_twin (us) | exudyn ANCFCable (us) | speedup | goal |", "|---|---|---|---|---|"]
-    for k, g, gx in (("force_us", GOAL_FORCE_US, GOAL_FORCE_X), ("force_jacobian_us", GOAL_JAC_US, GOAL_JAC_X)):
-        pv = p.get(k)
-        sp = f"{pv / o[k]:.1f}x" if pv else "-"
-        lines.append(f"| {k[:-3]} | {o[k]:.1f} | {pv:.1f} | {sp} | <= {g:g} us, >= {gx:g}x |" if pv else
-                     f"| {k[:-3]} | {o[k]:.1f} | - | - | <= {g:g} us |")
-    lines += ["", "drill_twin carries torsion (7 coordinates per node); the cable has 6 and no torsion.", "",
+             "| kernel | drill_twin median (min) us | exudyn ANCFCable median (min) us | speedup median "
+             "(range over blocks) | goal |", "|---|---|---|---|---|"]
+    tm = r.get("timing", {})
+    for k, g, gx in (("force", GOAL_FORCE_US, GOAL_FORCE_X), ("force_jacobian", GOAL_JAC_US, GOAL_JAC_X)):
+        mine = f"{o[k + '_us']:.1f} ({o[k + '_min_us']:.1f})"
+        if k in tm:
+            t = tm[k]
+            lines.append(f"| {k} | {mine} | {p[k + '_us']:.1f} ({p[k + '_min_us']:.1f}) | {t['ratio_median']:.1f}x "
+                         f"({t['ratio_min']:.1f}-{t['ratio_max']:.1f}) | <= {g:g} us, >= {gx:g}x |")
+        else:
+            lines.append(f"| {k} | {mine} | - | - | <= {g:g} us |")
+    lines += ["", "drill_twin carries torsion (7 coordinates per node); the cable has 6 and no torsion.",
+              f"Measured: {r['timing_method']}.", "",
               "| case | elements | code | reference | result | rel. error | wall (s) |", "|---|---|---|---|---|---|---|"]
     for a in r["accuracy"]:
         if a["result"] is None:
@@ -353,7 +439,11 @@ def run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meshes = [int(m) for m in str(args.meshes).split(",") if m]
-    r = measure(args.elements, args.repeats, meshes)
+    if args.blocks < 1 or not args.block_ms > 0:
+        from drill_twin.errors import InputError
+
+        raise InputError(f"--blocks {args.blocks} / --block-ms {args.block_ms}: need at least 1 block of > 0 ms")
+    r = measure(args.elements, args.blocks, meshes, 1e-3 * args.block_ms)
     (out / "ancf.json").write_text(json.dumps(r, indent=2) + "\n")
     (out / "ancf.md").write_text(markdown(r))
     plot(r, out / "ancf.png")

@@ -107,7 +107,8 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def print_metrics(metrics: dict, file=sys.stdout) -> None:
+def print_metrics(metrics: dict, file=None) -> None:
+    file = file or sys.stdout
     for name, m in metrics.items():
         line = f"  {name:18s} RMSE {m['rmse']:.4g}  bias {m['bias']:+.4g}  NRMSE " + \
                (f"{m['nrmse']:.3f}" if m["nrmse"] is not None else "-")

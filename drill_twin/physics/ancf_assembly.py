@@ -8,10 +8,12 @@ import numpy as np
 from numba import njit
 
 from drill_twin.physics.ancf_element import (
+    FASTMATH,
     MODE_ISO,
     NDOF_NODE,
     _element_force_iso,
-    _element_force_jacobian_iso,
+    _iso_expand,
+    _iso_jacobian_reduced,
     element_force_core,
     element_force_jacobian_core,
     element_line_load,
@@ -24,7 +26,7 @@ from drill_twin.physics.ancf_element import (
 BAND = 2 * NDOF_NODE - 1  # 13: half bandwidth of a chain of 14-coordinate elements
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     """Global elastic force dU/dq into f (overwritten). Per-element arrays L, EA, GJ, EIm, EIn, mode (int),
     ref (ne, ng, 4) reference strains; t0, m0 the string's frame reference tangent and director."""
@@ -42,13 +44,13 @@ def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     for e in range(ne):
         o = NDOF_NODE * e
         if mode[e] == MODE_ISO:
-            _element_force_iso(q, o, L[e], EA[e], GJ[e], EIm[e], t0, ref, e, gs, gw, f, dN, ddN, x, gr, H, tv, vk)
+            _element_force_iso(q, o, L[e], EA[e], GJ[e], EIm[e], t0, ref, e, gs, gw, f)
         else:
             element_force_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
                                gs, gw, f, N, dN, ddN, x, gr, H, tv)
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f, ab):
     """Global elastic force into f and its exact Jacobian into the band ab (2 BAND + 1, n), overwritten."""
     ne = L.shape[0]
@@ -64,6 +66,10 @@ def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f
     Bi = np.empty((14, 2), dtype=np.int64)
     tv = np.empty(6)
     vk = np.empty(14)
+    Kz = np.empty((9, 9))
+    Fz = np.empty(9)
+    Vz = np.empty(9)
+    cz = np.empty(6)
     for i in range(f.shape[0]):
         f[i] = 0.0
     for r in range(ab.shape[0]):
@@ -72,8 +78,9 @@ def assemble_force_jacobian(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f
     for e in range(ne):
         o = NDOF_NODE * e
         if mode[e] == MODE_ISO:
-            _element_force_jacobian_iso(q, o, L[e], EA[e], GJ[e], EIm[e], t0, ref, e, gs, gw, fe, Ke, dN, ddN, x, gr,
-                                        H, tv, vk)
+            kt = _iso_jacobian_reduced(q, o, L[e], EA[e], GJ[e], EIm[e], t0, ref, e, gs, gw, x, gr, H, tv,
+                                       Kz, Fz, Vz, cz)
+            _iso_expand(L[e], GJ[e], kt, Kz, Fz, Vz, fe, Ke)
         else:
             element_force_jacobian_core(q, o, L[e], EA[e], GJ[e], EIm[e], EIn[e], mode[e], t0, m0, ref, e,
                                         gs, gw, fe, Ke, N, dN, ddN, x, gr, H, Bt, Bi, tv, vk)
