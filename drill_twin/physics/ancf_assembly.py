@@ -22,6 +22,9 @@ from drill_twin.physics.ancf_element import (
     element_strains,
     _rotary_point,
 )
+from drill_twin.physics.kernel_cache import drop_stale_cache
+
+drop_stale_cache(__file__, ("ancf_element.py",))
 
 BAND = 2 * NDOF_NODE - 1  # 13: half bandwidth of a chain of 14-coordinate elements
 

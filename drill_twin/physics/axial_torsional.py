@@ -28,33 +28,13 @@ from numba import njit
 from drill_twin.physics.bit_rock import lobe_profile, rop, sigmoid, tob, wob_static
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import line_force
+from drill_twin.physics.kernel_cache import drop_stale_cache
 from drill_twin.physics.top_drive import MODE_KINEMATIC as TD_KINEMATIC
 from drill_twin.physics.top_drive import MODE_RPM as TD_RPM
 from drill_twin.physics.top_drive import current_rate, integral_rate, limited_voltage, pi_voltage, quill_torque
 
 
-def _drop_stale_cache() -> None:
-    """numba's on-disk cache keys a kernel on the hash of THIS file only, yet the kernels inline functions
-    from bit_rock, hoist and top_drive: after an edit there the cached kernels would run the old code.
-    Keep a hash of those files beside the cache and drop this module's cache index when it changes."""
-    import hashlib
-    from pathlib import Path
-
-    here = Path(__file__).resolve().parent
-    digest = hashlib.sha256(b"".join((here / f).read_bytes() for f in ("bit_rock.py", "hoist.py", "top_drive.py")))
-    stamp = here / "__pycache__" / "axial_torsional.deps"
-    try:
-        if stamp.is_file() and stamp.read_text() == digest.hexdigest():
-            return
-        for index in (here / "__pycache__").glob("axial_torsional.*.nbi"):
-            index.unlink(missing_ok=True)
-        stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(digest.hexdigest())
-    except OSError:  # read-only install: nothing cached there either
-        pass
-
-
-_drop_stale_cache()
+drop_stale_cache(__file__, ("bit_rock.py", "hoist.py", "top_drive.py"))
 
 # --- node property columns (nodes array, shape (n+1, N_COLS)) ---
 N_M = 0  # axial mass, kg (node 0 includes the block, fluid added mass included)
