@@ -1,6 +1,7 @@
 """Regenerate the sample bags in this folder: runs the twin over two scenes and records them
-(`python bags/make_samples.py`). Each bag holds /drill_twin/cmd/* (the setpoints applied),
-/drill_twin/state (DrillState every frame) and /drill_twin/stick_slip (indicators once a second)."""
+(`python bags/make_samples.py`). Each bag holds the node's topics: /drill_twin/cmd/* (the setpoints
+applied), /drill_twin/state (DrillState) and /drill_twin/{hookload, surface_torque, bit_rpm} (Float64) every
+frame, and /drill_twin/stick_slip (indicators once a second)."""
 from __future__ import annotations
 
 from pathlib import Path

@@ -7,7 +7,7 @@ import pytest
 
 from drill_twin.verify import ancf_cases as vc
 
-exudyn = pytest.importorskip("exudyn")
+import exudyn  # noqa: E402  (a test dependency: setup.py extras "test")
 
 
 @pytest.fixture(autouse=True)

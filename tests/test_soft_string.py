@@ -134,8 +134,8 @@ def test_side_by_side_with_torque_drag():
       (an index shift), worth ~0.01 % here.
     The peer's path is its own 1 m J-profile; ours is our generator (exact arcs, 1 m segments).
     """
-    td = pytest.importorskip("torque_drag")
-    wp = pytest.importorskip("well_profile")
+    import torque_drag as td  # test dependency (setup.py extras "test")
+    import well_profile as wp
 
     def peer(**kw):
         well = wp.get(4000, profile="J", kop=500, eob=500 + 78.3 / 3 * 30, build_angle=78.3)

@@ -516,24 +516,32 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
 # --- recording the twin ----------------------------------------------------------------------------------
 
 class TwinBagWriter:
-    """Record a twin run as a rosbag2 MCAP: the commands applied (`/drill_twin/cmd/*`, the imposed surface
-    RPM of a kinematic top drive as `/drill_twin/cmd/surface_rpm`), `/drill_twin/state` every frame and
-    `/drill_twin/stick_slip` once a second. Log time = publish time = simulation time + t0_ns."""
+    """Record a twin run as a rosbag2 MCAP with the node's topics: the commands applied
+    (`/drill_twin/cmd/*`, the imposed surface RPM of a kinematic top drive as `/drill_twin/cmd/surface_rpm`),
+    `/drill_twin/state` (DrillState) and the Float64 hookload, surface_torque and bit_rpm every frame, and
+    `/drill_twin/stick_slip` once a second. Messages come from interfaces.twin_messages, the mapping the
+    node publishes with. Log time = publish time = simulation time + t0_ns."""
 
     CMD = {"hook_velocity_m_s": T.CMD_HOOK_VELOCITY_TOPIC, "motor_voltage_v": T.CMD_MOTOR_VOLTAGE_TOPIC,
            "rpm_setpoint": T.CMD_RPM_TOPIC, "surface_rpm": CMD_SURFACE_RPM_TOPIC}
+    SCALARS = {T.HOOKLOAD_TOPIC: "hookload", T.SURFACE_TORQUE_TOPIC: "surface_torque", T.BIT_RPM_TOPIC: "bit_rpm"}
 
     def __init__(self, path: str | Path, *, scene_name: str = "", t0_ns: int = 0, custom: Mapping | None = None,
-                 stick_slip_period_s: float = 1.0):
+                 stick_slip_period_s: float = 1.0, model: str = "axial_torsional"):
         from drill_twin.bag.recorder import BagRecorder
 
         self.t0_ns = int(t0_ns)
         self.rec = BagRecorder(path, custom_data={"drill_twin.scene": scene_name, **(custom or {})})
+        for topic in self.CMD.values():  # every input topic, even one never commanded (as the node records)
+            self.rec.add_topic(topic, T.FLOAT64)
         self.rec.add_topic(T.STATE_TOPIC, T.DRILL_STATE)
+        for topic in self.SCALARS:
+            self.rec.add_topic(topic, T.FLOAT64)
         self.rec.add_topic(T.STICK_SLIP_TOPIC, T.STICK_SLIP)
         self.period = stick_slip_period_s
         self._next_ss = stick_slip_period_s
         self.scene_name = scene_name
+        self.model = model
 
     def _ns(self, t_s: float) -> int:
         return self.t0_ns + int(round(t_s * 1e9))
@@ -542,37 +550,32 @@ class TwinBagWriter:
         ns = self._ns(t_s)
         for name, v in sp.items():
             if v is not None:
-                topic = self.CMD[name]
-                if topic not in self.rec.topics:
-                    self.rec.add_topic(topic, T.FLOAT64)
-                self.rec.write(topic, {"data": float(v)}, ns, ns)
+                self.rec.write(self.CMD[name], {"data": float(v)}, ns, ns)
 
     def write_state(self, t_s: float, out: Mapping[str, float], twin=None) -> None:
+        """One frame's outputs (Twin.advance) at time t_s; the stick-slip indicators of `twin` when due."""
+        from drill_twin.interfaces.twin_messages import (SCALAR_OUTPUTS, drill_state_fields, stick_slip_fields,
+                                                         with_header)
+
         ns = self._ns(t_s)
-        stamp = {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
-        msg = {f: float(out.get(f, 0.0)) for f in STATE_FIELDS}
-        msg["rop_m_s"] = float(out.get("rop_m_h", 0.0)) / 3600.0
-        msg["hook_position_m"] = float(getattr(getattr(twin, "model", None), "z_hook_m", 0.0) or 0.0)
-        msg["on_bottom"] = bool(out.get("wob_n", 0.0) > 0.0)
-        msg["model"] = "axial_torsional"
-        msg["header"] = {"stamp": stamp, "frame_id": self.scene_name}
-        self.rec.write(T.STATE_TOPIC, msg, ns, ns)
+        self.rec.write(T.STATE_TOPIC, with_header(drill_state_fields(out, self.model), ns, self.scene_name), ns, ns)
+        for topic, key in self.SCALARS.items():
+            self.rec.write(topic, {"data": float(out[SCALAR_OUTPUTS[key]])}, ns, ns)
         if twin is not None and t_s + 1e-9 >= self._next_ss:
             self._next_ss += self.period
-            ind = twin.indicators()
-            codes = {"none": 0, "mild": 1, "severe": 2, "full_stick": 3}
-
-            def num(x):
-                return float(x) if x is not None and math.isfinite(float(x)) else 0.0
-            self.rec.write(T.STICK_SLIP_TOPIC, {
-                "header": {"stamp": stamp, "frame_id": self.scene_name},
-                "severity": num(ind.severity), "state": codes.get(ind.state, 0), "state_name": str(ind.state),
-                "period_s": num(ind.period_s), "stick_fraction": num(ind.stick_fraction),
-                "bit_bounce_fraction": num(ind.bit_bounce_fraction),
-                "surface_severity": num(ind.severity_from_torque), "window_s": num(ind.window_s)}, ns, ns)
+            self.rec.write(T.STICK_SLIP_TOPIC, with_header(stick_slip_fields(twin.indicators()), ns,
+                                                           self.scene_name), ns, ns)
 
     def close(self) -> None:
         self.rec.close()
+
+
+def initial_commands(twin, scene) -> dict[str, float]:
+    """The setpoints a twin starts from that a replay needs as commands at t = 0: hook velocity and the
+    top-drive setpoint of the scene's rig.top_drive_mode."""
+    mode = scene.section("rig").top_drive_mode
+    return {k: v for k, v in twin.setpoints().items()
+            if k == "hook_velocity_m_s" or MODE_OF_SETPOINT.get(k) == mode}
 
 
 def record_twin(scene: str | Path | Mapping, path: str | Path, duration_s: float,
@@ -594,10 +597,7 @@ def record_twin(scene: str | Path | Mapping, path: str | Path, duration_s: float
     sched = sorted(schedule, key=lambda r: r[0])
     writer = TwinBagWriter(path, scene_name=sc.name)
     rec: dict[str, list] = {}
-    initial = {k: v for k, v in twin.setpoints().items()
-               if k == "hook_velocity_m_s" or MODE_OF_SETPOINT.get(k) == sc.section("rig").top_drive_mode}
-    if sc.section("rig").top_drive_mode == "voltage":
-        initial["motor_voltage_v"] = twin.setpoints()["motor_voltage_v"]
+    initial = initial_commands(twin, sc)
     try:
         j = 0
         for k in range(n):
@@ -672,5 +672,5 @@ def plot_replay(result: ReplayResult, path: str | Path, title: str = "", t_range
     return path
 
 
-__all__ = ["replay", "prepare", "ReplayOptions", "ReplayResult", "record_twin", "TwinBagWriter", "plot_replay",
-           "get_param", "set_param", "param_field", "load_raw_scene", "build_scene", "open_replay_bag"]
+__all__ = ["replay", "prepare", "ReplayOptions", "ReplayResult", "record_twin", "initial_commands", "TwinBagWriter",
+           "plot_replay", "get_param", "set_param", "param_field", "load_raw_scene", "build_scene", "open_replay_bag"]

@@ -28,6 +28,10 @@ def register(subparsers) -> None:
     p.add_argument("--setpoints", metavar="FILE.csv", help="setpoint time series (see above)")
     p.add_argument("--out", metavar="FILE", help="write the frame outputs as CSV (.csv) or NumPy (.npz)")
     p.add_argument("--plot", metavar="FILE.png", help="plot bit/top-drive RPM, torques, WOB, hookload")
+    p.add_argument("--record", metavar="OUT.mcap",
+                   help="record the run as a rosbag2 MCAP with the node's topics: the setpoints applied "
+                        "(/drill_twin/cmd/*), /drill_twin/state and hookload, surface_torque, bit_rpm every "
+                        "frame, /drill_twin/stick_slip once a second; `drill-twin replay` repeats it")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -93,8 +97,10 @@ def plot(rec: dict, path: str, title: str) -> None:
     plt.close(fig)
 
 
-def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = None, progress: bool = True):
-    """Run the twin; returns (record dict of arrays, summary dict)."""
+def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = None, progress: bool = True,
+             record: str | None = None):
+    """Run the twin; returns (record dict of arrays, summary dict). `record`: MCAP bag to write the run to
+    (bag.replay.TwinBagWriter, the node's topics and messages)."""
     from drill_twin.models.axial_torsional import OUTPUT_NAMES
     from drill_twin.scene import load_scene
     from drill_twin.twin import Twin
@@ -112,18 +118,31 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         from tqdm import tqdm
 
         bar = tqdm(total=n, unit="frame", file=sys.stderr, desc="simulate", mininterval=0.5)
+    writer = None
+    if record:
+        from drill_twin.bag.replay import TwinBagWriter, initial_commands
+
+        writer = TwinBagWriter(record, scene_name=scene.name, custom={"drill_twin.simulate": str(scene_path)})
     k_sched = 0
     wall0 = time.perf_counter()
-    for i in range(n):
-        sp = {}
-        while k_sched < len(schedule) and schedule[k_sched][0] <= twin.t + 1e-9:
-            sp.update(schedule[k_sched][1])
-            k_sched += 1
-        out = twin.advance(frame, sp or None)
-        for name in rec:
-            rec[name][i] = out[name]
-        if bar is not None:
-            bar.update(1)
+    try:
+        for i in range(n):
+            sp = {}
+            while k_sched < len(schedule) and schedule[k_sched][0] <= twin.t + 1e-9:
+                sp.update(schedule[k_sched][1])
+                k_sched += 1
+            if writer is not None:  # the initial setpoints as commands at t = 0, so the bag drives a replay
+                writer.write_setpoints(twin.t, {**initial_commands(twin, scene), **sp} if i == 0 else sp)
+            out = twin.advance(frame, sp or None)
+            for name in rec:
+                rec[name][i] = out[name]
+            if writer is not None:
+                writer.write_state(out["t_s"], out, twin)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if writer is not None:
+            writer.close()
     wall = time.perf_counter() - wall0
     if bar is not None:
         bar.close()
@@ -145,7 +164,8 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
 
 
 def run(args) -> int:
-    rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress)
+    rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress,
+                            record=args.record)
     if args.out:
         out = Path(args.out)
         if out.suffix == ".npz":

@@ -23,7 +23,7 @@ true the twin steps in lockstep with an external /clock, stamps = ROS time at th
 Setpoint timeouts run on the steady clock (the ROS clock under use_sim_time).
 
 Non-finite indicator values are never published: a period that was not found is 0, a severity that is
-undefined (bit at rest all window) is capped at SEVERITY_CAP and the state says full_stick.
+undefined (bit at rest all window) is capped at SEVERITY_CAP (interfaces.twin_messages) and the state says full_stick.
 """
 from __future__ import annotations
 
@@ -74,14 +74,13 @@ except ImportError:
     HAVE_RCLPY = False
 
 from drill_twin.errors import ConfigError, DrillTwinError, SolverError
+from drill_twin.interfaces.twin_messages import SCALAR_OUTPUTS, drill_state_fields, fill, stick_slip_fields
 from drill_twin.ros.input_guard import CHANNELS, LIMIT_ACTIONS, TIMEOUT_ACTIONS, InputGuard
 from drill_twin.ros.pacing import POLICIES, Pacer
 
 NODE_NAME = "drill_twin"
 DEFAULT_SCENE = "config/scenes/stick_slip_vertical_5000m.yaml"
 FIDELITIES = ("axial_torsional",)   # rungs the real-time twin can run (Twin.from_scene)
-SEVERITY_CAP = 1000.0
-STICK_SLIP_STATES = {"none": 0, "mild": 1, "severe": 2, "full_stick": 3}
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 # explicit QoS (the ROS default profile for data; rclcpp's ClockQoS for /clock)
@@ -166,11 +165,6 @@ def _descriptor(description: str, *, lo=None, hi=None, ilo=None, ihi=None, const
     if ilo is not None:
         d.integer_range = [IntegerRange(from_value=int(ilo), to_value=int(ihi), step=1)]
     return d
-
-
-def _finite(v: float, default: float = 0.0) -> float:
-    v = float(v)
-    return v if math.isfinite(v) else default
 
 
 def _kv(key: str, value) -> "KeyValue":
@@ -412,19 +406,13 @@ class DrillTwinNode(Node):
     def _publish_outputs(self, out: dict, stamp_ns: int) -> None:
         self._last_output = out
         self._frames_published += 1
-        self._publish(self.pub_hookload, Float64(data=float(out["hookload_n"])), stamp_ns)
-        self._publish(self.pub_torque, Float64(data=float(out["surface_torque_nm"])), stamp_ns)
-        self._publish(self.pub_bit_rpm, Float64(data=float(out["bit_rpm"])), stamp_ns)
-        st = DrillState()
+        for pub, name in ((self.pub_hookload, SCALAR_OUTPUTS["hookload"]),
+                          (self.pub_torque, SCALAR_OUTPUTS["surface_torque"]),
+                          (self.pub_bit_rpm, SCALAR_OUTPUTS["bit_rpm"])):
+            self._publish(pub, Float64(data=float(out[name])), stamp_ns)
+        st = fill(DrillState(), drill_state_fields(out, self.fidelity))
         st.header.stamp = self._time_msg(stamp_ns)
         st.header.frame_id = self.frame_id
-        for name in ("hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm",
-                     "bit_depth_m", "hole_depth_m", "motor_current_a", "hook_velocity_m_s"):
-            setattr(st, name, float(out[name]))
-        st.hook_position_m = float(out["hook_position_m"])
-        st.rop_m_s = float(out["rop_m_h"]) / 3600.0
-        st.on_bottom = bool(out["wob_n"] > 100.0)
-        st.model = self.fidelity
         self._publish(self.pub_state, st, stamp_ns)
 
     def _stick_slip(self, stamp_ns: int, due: bool) -> None:
@@ -453,19 +441,9 @@ class DrillTwinNode(Node):
             self._indicator_job = self._workers.submit(self.twin.indicators)
 
     def _publish_stick_slip(self, ind, stamp_ns: int) -> None:
-        msg = StickSlip()
+        msg = fill(StickSlip(), stick_slip_fields(ind))
         msg.header.stamp = self._time_msg(stamp_ns)
         msg.header.frame_id = self.frame_id
-        sev = float(ind.severity)
-        msg.severity = SEVERITY_CAP if sev > SEVERITY_CAP else _finite(sev)
-        msg.state_name = ind.state
-        msg.state = STICK_SLIP_STATES.get(ind.state, 0)
-        msg.period_s = _finite(ind.period_s)
-        msg.stick_fraction = _finite(ind.stick_fraction)
-        msg.bit_bounce_fraction = _finite(ind.bit_bounce_fraction)
-        ss = float(ind.severity_from_torque)
-        msg.surface_severity = SEVERITY_CAP if ss > SEVERITY_CAP else _finite(ss)
-        msg.window_s = _finite(ind.window_s)
         self._publish(self.pub_stick_slip, msg, stamp_ns)
 
     def diagnostics(self, stamp_ns: int) -> "DiagnosticArray":

@@ -1,0 +1,97 @@
+"""Choose the calibration objective of the test-rig scene on 0-20 s only (no look at 20-30 s).
+
+`drill-twin calibrate ... --window 0:14 --objective OBJ --out DIR/cal14_OBJ.yaml` for each objective (see
+bags/README.md), then `python bags/select_objective.py run175.mcap DIR` replays each calibrated scene over
+the held-out 14-20 s and scores the bit speed against the issue's goals:
+
+    S = max(|period error| / 5 %, |max error| / 10 %, |mean error| / 10 %)
+
+lowest S wins; when several meet every goal (S <= 1) the lowest bit-speed RMSE among them wins. The rule
+was fixed before any validation number was seen. Writes bags/ritto_run175_selection.json and .png."""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from drill_twin.bag.replay import ReplayOptions, replay
+
+HERE = Path(__file__).resolve().parent
+OBJECTIVES = ("features", "trajectory", "both")
+GOALS = {"period_error_rel": 0.05, "max_error_rel": 0.10, "mean_error_rel": 0.10}
+VALIDATION = (14.0, 20.0)
+
+
+def score(m: dict) -> float:
+    """Worst goal ratio of the bit-speed metrics (<= 1: every goal met)."""
+    return max(abs(m[k]) / g for k, g in GOALS.items())
+
+
+def choose(rows: dict) -> str:
+    met = [o for o, r in rows.items() if r["score"] <= 1.0]
+    if len(met) > 1:
+        return min(met, key=lambda o: rows[o]["rmse_rpm"])
+    return min(rows, key=lambda o: rows[o]["score"])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("bag")
+    ap.add_argument("dir", help="folder with cal14_<objective>.yaml and .json (drill-twin calibrate --report)")
+    ap.add_argument("--out", default=str(HERE / "ritto_run175_selection"), help="JSON/PNG path without suffix")
+    a = ap.parse_args()
+    d = Path(a.dir)
+    rows, results = {}, {}
+    for obj in OBJECTIVES:
+        res = replay(a.bag, d / f"cal14_{obj}.yaml", ReplayOptions(window=VALIDATION, warmup_s=1.0, lowpass_hz=10.0))
+        m = res.metrics["bit_rpm"]
+        cal = json.loads((d / f"cal14_{obj}.json").read_text())
+        rows[obj] = {
+            "score": score(m), "rmse_rpm": m["rmse"], **{k: m[k] for k in GOALS},
+            "period_s": {"twin": m["predicted"]["period_s"], "measured": m["measured"]["period_s"]},
+            "max_rpm": {"twin": m["predicted"]["max"], "measured": m["measured"]["max"]},
+            "mean_rpm": {"twin": m["predicted"]["mean"], "measured": m["measured"]["mean"]},
+            "bit_torque_rmse_nm": res.metrics["bit_torque_nm"]["rmse"],
+            "fit_cost": cal.get("cost"), "fit_nfev": cal.get("nfev"),
+            "fitted": {n: p["fitted"] for n, p in cal["params"].items()},
+        }
+        results[obj] = res
+    chosen = choose(rows)
+    report = {"fit_window_s": [0.0, VALIDATION[0]], "validation_window_s": list(VALIDATION),
+              "rule": "lowest S = max(|period err|/0.05, |max err|/0.10, |mean err|/0.10) of bit speed on the "
+                      "validation window; if several have S <= 1, lowest bit-speed RMSE among them",
+              "objectives": rows, "chosen": chosen}
+    Path(a.out + ".json").write_text(json.dumps(report, indent=2) + "\n")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(11, 3.6))
+    r0 = results[chosen]
+    ax.plot(r0.t_s, r0.measured["bit_rpm"], color="k", lw=0.9, label="measured")
+    for obj, res in results.items():
+        r = rows[obj]
+        ax.plot(res.t_s, res.outputs["bit_rpm"], lw=0.8 if obj != chosen else 1.2,
+                label=f"{obj}: S {r['score']:.2f}, RMSE {r['rmse_rpm']:.1f} rpm" + (" (chosen)" if obj == chosen else ""))
+    ax.set_xlim(*VALIDATION)
+    ax.set_xlabel("time from bag start (s)")
+    ax.set_ylabel("bit speed (rpm)")
+    ax.set_title("objective selection: calibrated on 0-14 s, validated on 14-20 s", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(a.out + ".png", dpi=100)
+    plt.close(fig)
+    for obj, r in rows.items():
+        print(f"{obj:10s} S {r['score']:.3f}  period {100 * r['period_error_rel']:+.2f} %  max "
+              f"{100 * r['max_error_rel']:+.2f} %  mean {100 * r['mean_error_rel']:+.2f} %  RMSE {r['rmse_rpm']:.2f} rpm")
+    print(f"chosen: {chosen}")
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
