@@ -25,16 +25,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drill_twin.physics.bit_rock import lobe_profile, rop, sigmoid, tob, wob_static
+from drill_twin.physics.bit_rock import lobe_profile, rop, tob, wob_static
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import line_force
 from drill_twin.physics.kernel_cache import drop_stale_cache
+from drill_twin.physics.smooth import sigmoid
 from drill_twin.physics.top_drive import MODE_KINEMATIC as TD_KINEMATIC
 from drill_twin.physics.top_drive import MODE_RPM as TD_RPM
 from drill_twin.physics.top_drive import current_rate, integral_rate, limited_voltage, pi_voltage, quill_torque
 
 
-drop_stale_cache(__file__, ("bit_rock.py", "hoist.py", "top_drive.py"))
+drop_stale_cache(__file__, ("bit_rock.py", "hoist.py", "top_drive.py", "smooth.py"))
 
 # --- node property columns (nodes array, shape (n+1, N_COLS)) ---
 N_M = 0  # axial mass, kg (node 0 includes the block, fluid added mass included)

@@ -12,26 +12,21 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from drill_twin.physics.kernel_cache import drop_stale_cache
+from drill_twin.physics.smooth import sigmoid, softplus
+
+drop_stale_cache(__file__, ("smooth.py",))
+
 MODE_VOLTAGE = 0
 MODE_RPM = 1
 MODE_KINEMATIC = 2
 
 
 @njit(cache=True, inline="always")
-def _softplus(x, eps):
-    z = x / eps
-    if z > 30.0:
-        return x
-    if z < -30.0:
-        return eps * np.exp(z)
-    return eps * np.log1p(np.exp(z))
-
-
-@njit(cache=True, inline="always")
 def smooth_clip(x, lim, width):
     """min(max(x, -lim), lim) with softplus corners of `width` (x's units): exact to 1e-13 relative
     for |x| < lim - 30 width, within 0.7 width of the sharp clip everywhere."""
-    return x - _softplus(x - lim, width) + _softplus(-x - lim, width)
+    return x - softplus(x - lim, width) + softplus(-x - lim, width)
 
 
 @njit(cache=True, inline="always")
@@ -53,15 +48,6 @@ def pi_voltage(w_set, w_quill, e_int, k_m, gear, kp, ki):
 
 
 @njit(cache=True, inline="always")
-def _sigmoid(z):
-    if z > 30.0:
-        return 1.0
-    if z < -30.0:
-        return np.exp(z)
-    return 1.0 / (1.0 + np.exp(-z))
-
-
-@njit(cache=True, inline="always")
 def limited_voltage(volt_v, current_a, w_quill_rad_s, r_ohm, l_h, k_m, gear, i_max_a, tau_lim_s, smooth):
     """Converter current limit as an override of the voltage command (eq. 17 untouched inside the limit):
     V = min(max(V_cmd, V_lo), V_hi), V_hi/lo = E +- R I_max + K_c (+-I_max - I), E = K_m n w, with the
@@ -78,8 +64,8 @@ def limited_voltage(volt_v, current_a, w_quill_rad_s, r_ohm, l_h, k_m, gear, i_m
     width = smooth * (r_ohm + k_c) * i_max_a
     over = (volt_v - v_hi) / width
     under = (v_lo - volt_v) / width
-    v = volt_v - _softplus(volt_v - v_hi, width) + _softplus(v_lo - volt_v, width)
-    return v, 1.0 - _sigmoid(over) - _sigmoid(under)
+    v = volt_v - softplus(volt_v - v_hi, width) + softplus(v_lo - volt_v, width)
+    return v, 1.0 - sigmoid(over, 1.0) - sigmoid(under, 1.0)
 
 
 @njit(cache=True, inline="always")
