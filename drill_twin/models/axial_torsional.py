@@ -7,6 +7,7 @@ the flat arrays from a scene, gives the initial static equilibrium, and turns st
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -17,6 +18,8 @@ from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import MODE_LINE
 from drill_twin.physics.top_drive import MODE_KINEMATIC, MODE_RPM, MODE_VOLTAGE
 from drill_twin.scene.model import G_ACCEL, Scene
+from drill_twin.scene.schema import read_section
+from drill_twin.scene.twin_sections import TWIN_SECTIONS
 
 TD_MODES = {"voltage": MODE_VOLTAGE, "rpm": MODE_RPM, "kinematic": MODE_KINEMATIC}
 HOIST_MODES = {"line": MODE_LINE, "kinematic": HOIST_KINEMATIC}
@@ -35,38 +38,50 @@ class InitialCondition:
     clearance_m: float = 0.5  # off-bottom gap
 
 
-def default_prm() -> np.ndarray:
-    """Scalar parameters with the scene defaults (see drill_twin/scene/twin_sections.py)."""
+def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float = 0.0) -> np.ndarray:
+    """Scalar parameter vector of the kernels from the scene's rig, bit_rock and model sections."""
     p = np.zeros(K.P_COLS)
-    p[K.P_FRIC_EPS] = 2e-3
-    p[K.P_V_STRIBECK] = 0.05
-    p[K.P_HOIST_MODE] = MODE_LINE
-    p[K.P_K_LINE] = 2e7
-    p[K.P_C_LINE] = 1e5
-    p[K.P_TAU_KIN] = 0.01
-    p[K.P_TD_MODE] = MODE_RPM
-    p[K.P_R_M] = 0.01
-    p[K.P_L_M] = 0.005
-    p[K.P_K_M] = 6.0
-    p[K.P_GEAR] = 7.2
-    p[K.P_C_ROTOR] = 50.0
-    p[K.P_KP] = 30.0
-    p[K.P_KI] = 60.0
-    p[K.P_K_C] = 5e8
-    p[K.P_EPS_C] = 2e-5
-    p[K.P_N_LOBES] = 3
-    p[K.P_R_BIT] = 0.108
-    p[K.P_MU_D] = 0.05
-    p[K.P_W_REF] = 1.0
-    p[K.P_A1] = 9.5
-    p[K.P_A2] = 2.2
-    p[K.P_K_ROP] = 0.0
+    p[K.P_FRIC_EPS] = mod.friction_regularisation_m_s
+    p[K.P_V_STRIBECK] = mod.stribeck_velocity_m_s
+    p[K.P_HOIST_MODE] = HOIST_MODES[rig.hoist_mode]
+    p[K.P_K_LINE] = rig.drill_line_stiffness_n_m
+    p[K.P_C_LINE] = rig.drill_line_damping_n_s_m
+    p[K.P_TAU_KIN] = rig.tracking_time_s
+    p[K.P_TD_MODE] = TD_MODES[rig.top_drive_mode]
+    p[K.P_R_M] = rig.motor_resistance_ohm
+    p[K.P_L_M] = rig.motor_inductance_h
+    p[K.P_K_M] = rig.motor_constant_nm_a
+    p[K.P_GEAR] = rig.gear_ratio
+    p[K.P_C_ROTOR] = rig.rotor_damping_nm_s_rad
+    p[K.P_KP] = rig.speed_kp_v_s_rad
+    p[K.P_KI] = rig.speed_ki_v_rad
+    p[K.P_I_MAX] = rig.torque_limit_nm / (rig.gear_ratio * rig.motor_constant_nm_a) if rig.torque_limit_nm else 0.0
+    p[K.P_TAU_LIM] = rig.current_limit_time_s
+    p[K.P_LIM_SMOOTH] = 0.02
+    p[K.P_K_C] = br.contact_stiffness_n_m
+    p[K.P_C_C] = br.contact_damping_n_s_m
+    p[K.P_EPS_C] = br.contact_smoothing_m
+    p[K.P_S0] = br.lobe_amplitude_m
+    p[K.P_N_LOBES] = br.lobes
+    p[K.P_R_BIT] = br.bit_radius_m or bit_radius_m
+    p[K.P_MU_D] = br.mu_d
+    p[K.P_W_REF] = br.velocity_scale_rad_s
+    p[K.P_A1] = br.a1
+    p[K.P_A2] = br.a2
+    p[K.P_K_ROP] = br.rop_coefficient_m_n if br.rop_law == "depth_of_cut" else 0.0
+    p[K.P_WOB0] = br.wob_threshold_n
     p[K.P_W_EPS] = 0.05
     p[K.P_BIT_ON] = 1.0
-    p[K.P_I_MAX] = 60e3 / (6.0 * 7.2)  # 60 kN m at the quill
-    p[K.P_LIM_SMOOTH] = 0.02
-    p[K.P_TAU_LIM] = 0.02
+    p[K.P_M_BLOCK] = block_weight_n / G_ACCEL
+    p[K.P_W_BLOCK] = block_weight_n
+    p[K.P_J_TD] = rig.quill_inertia_kg_m2 + rig.gear_ratio**2 * rig.rotor_inertia_kg_m2
     return p
+
+
+def default_prm() -> np.ndarray:
+    """Scalar parameters with the scene defaults (drill_twin/scene/twin_sections.py), an 8.5 in bit, no block."""
+    sec = {name: SimpleNamespace(**read_section({}, fields, name)) for name, fields in TWIN_SECTIONS.items()}
+    return prm_from_sections(sec["rig"], sec["bit_rock"], sec["model"], bit_radius_m=0.108)
 
 
 class AxialTorsionalModel:
@@ -321,50 +336,16 @@ class AxialTorsionalModel:
         nodes[:, K.N_MUS] = np.where(fn > 0, lump(fn_seg * segs.static_friction) / safe, lump(segs.static_friction))
         nodes[:, K.N_CA] = lump(mod.axial_damping_n_s_m_m * length)
         nodes[:, K.N_CT] = lump(mod.torsional_damping_nm_s_rad_m * length)
-        m_block = op.block_weight_n / G_ACCEL
-        j_td = rig.quill_inertia_kg_m2 + rig.gear_ratio**2 * rig.rotor_inertia_kg_m2
-        nodes[0, K.N_M] += m_block
+        p = prm_from_sections(rig, br, mod, scene.string[0].od_m / 2.0, op.block_weight_n)
+        nodes[0, K.N_M] += p[K.P_M_BLOCK]
         nodes[0, K.N_W] += op.block_weight_n
-        nodes[0, K.N_J] += j_td
+        nodes[0, K.N_J] += p[K.P_J_TD]
         elems = np.zeros((n, K.E_COLS))
         elems[:, K.E_KA] = segs.ea_n / length
         elems[:, K.E_KT] = segs.gj_nm2 / length
         elems[:, K.E_CA] = mod.structural_damping_s * elems[:, K.E_KA]
         elems[:, K.E_CT] = mod.structural_damping_s * elems[:, K.E_KT]
         elems[:, K.E_L] = length
-
-        p = default_prm()
-        p[K.P_FRIC_EPS] = mod.friction_regularisation_m_s
-        p[K.P_V_STRIBECK] = mod.stribeck_velocity_m_s
-        p[K.P_HOIST_MODE] = HOIST_MODES[rig.hoist_mode]
-        p[K.P_K_LINE] = rig.drill_line_stiffness_n_m
-        p[K.P_C_LINE] = rig.drill_line_damping_n_s_m
-        p[K.P_TAU_KIN] = rig.tracking_time_s
-        p[K.P_TD_MODE] = TD_MODES[rig.top_drive_mode]
-        p[K.P_R_M] = rig.motor_resistance_ohm
-        p[K.P_L_M] = rig.motor_inductance_h
-        p[K.P_K_M] = rig.motor_constant_nm_a
-        p[K.P_GEAR] = rig.gear_ratio
-        p[K.P_C_ROTOR] = rig.rotor_damping_nm_s_rad
-        p[K.P_KP] = rig.speed_kp_v_s_rad
-        p[K.P_KI] = rig.speed_ki_v_rad
-        p[K.P_I_MAX] = rig.torque_limit_nm / (rig.gear_ratio * rig.motor_constant_nm_a) if rig.torque_limit_nm else 0.0
-        p[K.P_TAU_LIM] = rig.current_limit_time_s
-        p[K.P_K_C] = br.contact_stiffness_n_m
-        p[K.P_C_C] = br.contact_damping_n_s_m
-        p[K.P_EPS_C] = br.contact_smoothing_m
-        p[K.P_S0] = br.lobe_amplitude_m
-        p[K.P_N_LOBES] = br.lobes
-        p[K.P_R_BIT] = br.bit_radius_m or scene.string[0].od_m / 2.0
-        p[K.P_MU_D] = br.mu_d
-        p[K.P_W_REF] = br.velocity_scale_rad_s
-        p[K.P_A1] = br.a1
-        p[K.P_A2] = br.a2
-        p[K.P_K_ROP] = br.rop_coefficient_m_n if br.rop_law == "depth_of_cut" else 0.0
-        p[K.P_WOB0] = br.wob_threshold_n
-        p[K.P_M_BLOCK] = m_block
-        p[K.P_W_BLOCK] = op.block_weight_n
-        p[K.P_J_TD] = j_td
 
         clearance = scene.well.total_md_m - op.bit_depth_m
         if clearance < 1e-6:
