@@ -7,8 +7,6 @@ import pytest
 
 from drill_twin.verify import ancf_cases as vc
 
-import exudyn  # noqa: E402  (a test dependency: setup.py extras "test")
-
 
 @pytest.fixture(autouse=True)
 def _tmp_cwd(tmp_path):

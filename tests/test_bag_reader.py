@@ -126,7 +126,7 @@ def test_truncated_bag_reads_what_is_readable_and_says_where(tmp_path, keep):
     cut.write_bytes(data[: int(len(data) * keep)])
     r = BagReader(cut)
     assert r.truncated is not None
-    assert f"stops at byte" in r.truncated and f"of {int(len(data) * keep)}" in r.truncated
+    assert "stops at byte" in r.truncated and f"of {int(len(data) * keep)}" in r.truncated
     assert "\n" not in r.truncated
     values = [m.msg.data for m in r.messages()]
     assert values == [float(i) for i in range(len(values))]

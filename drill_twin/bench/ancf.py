@@ -11,13 +11,13 @@ in a temporary working directory with solution writing off. Writes ancf.json, an
 """
 from __future__ import annotations
 
-import json
 import math
 import platform
 import time
-from pathlib import Path
 
 import numpy as np
+
+from drill_twin.bench.report import output_folder, write_report
 
 NAME = "ancf"
 HELP = "ANCF beam vs Exudyn: kernel cost at 100 elements (interleaved timing) and error vs analytic per mesh"
@@ -436,17 +436,12 @@ def plot(r, path):
 
 
 def run(args) -> int:
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(args.out)
     meshes = [int(m) for m in str(args.meshes).split(",") if m]
     if args.blocks < 1 or not args.block_ms > 0:
         from drill_twin.errors import InputError
 
         raise InputError(f"--blocks {args.blocks} / --block-ms {args.block_ms}: need at least 1 block of > 0 ms")
     r = measure(args.elements, args.blocks, meshes, 1e-3 * args.block_ms)
-    (out / "ancf.json").write_text(json.dumps(r, indent=2) + "\n")
-    (out / "ancf.md").write_text(markdown(r))
-    plot(r, out / "ancf.png")
-    print(markdown(r))
-    print(f"wrote {out / 'ancf.json'}, {out / 'ancf.md'}, {out / 'ancf.png'}")
+    write_report(out, "ancf", r, markdown, plot)
     return 0

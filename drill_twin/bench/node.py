@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drill_twin.bench.report import output_folder, write_report
 from drill_twin.errors import InputError
 
 NAME = "node"
@@ -271,15 +272,7 @@ def run(args) -> int:
         raise InputError(f"--warmup {args.warmup:g}: must be >= 0 and shorter than --duration")
     if not args.setpoint_every > 0:
         raise InputError(f"--setpoint-every {args.setpoint_every:g}: must be positive")
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+    out = output_folder(args.out)
     r = measure(args.scene, args.duration, args.period, args.policy, args.warmup, args.setpoint_every, out)
-    (out / "node.json").write_text(json.dumps(r, indent=2) + "\n")
-    (out / "node.md").write_text(markdown(r))
-    plot(r, out / "node.png")
-    print(markdown(r))
-    print(f"wrote {out / 'node.json'}, {out / 'node.md'}, {out / 'node.png'}")
+    write_report(out, "node", r, markdown, plot)
     return 0

@@ -7,7 +7,6 @@ trip in and rotating off bottom with torque. Writes td.json, td.md and td.png to
 from __future__ import annotations
 
 import gc
-import json
 import platform
 import statistics
 import time
@@ -15,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drill_twin.bench.report import output_folder, write_report
 from drill_twin.errors import InputError
 
 NAME = "td"
@@ -268,15 +268,7 @@ def run(args) -> int:
         raise InputError(f"--repeats {args.repeats}: must be at least 1")
     if not args.md >= 2000.0:
         raise InputError(f"--md {args.md:g}: the well must reach past the end of build ({_eob_md():g} m); use >= 2000")
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+    out = output_folder(args.out)
     r = measure(args.md, args.repeats)
-    (out / "td.json").write_text(json.dumps(r, indent=2) + "\n")
-    (out / "td.md").write_text(markdown(r))
-    plot(r, out / "td.png")
-    print(markdown(r))
-    print(f"wrote {out / 'td.json'}, {out / 'td.md'}, {out / 'td.png'}")
+    write_report(out, "td", r, markdown, plot)
     return 0

@@ -13,13 +13,14 @@ bounce they cause cost in steps and RTF. Writes twin.json, twin.md and twin.png 
 """
 from __future__ import annotations
 
-import json
 import platform
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from drill_twin.bench.report import output_folder, write_report
 
 NAME = "twin"
 HELP = "twin RTF and bit-RPM error vs a converged reference in stick-slip (goal: 5000 m, 10 m, RTF >= 30, <= 1 %%)"
@@ -167,8 +168,7 @@ def run(args) -> int:
         lobes = [float(v) for v in args.lobes.split(",") if v.strip()]
     except ValueError as exc:
         raise InputError(f"bad list argument: {exc}") from None
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(args.out)
     import sys
 
     def progress(row):
@@ -176,8 +176,5 @@ def run(args) -> int:
               f"RTF {row['rtf']:.1f}, err {row['bit_rpm_err_pct']:.3f} %", file=sys.stderr, flush=True)
 
     r = measure(lengths, segments, rtols, args.duration, lobes, progress)
-    (out / "twin.json").write_text(json.dumps(r, indent=2) + "\n")
-    (out / "twin.md").write_text(markdown(r))
-    plot(r, out / "twin.png")
-    print(markdown(r))
+    write_report(out, "twin", r, markdown, plot)
     return 0

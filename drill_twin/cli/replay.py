@@ -79,7 +79,7 @@ def add_drive_options(p) -> None:
     p.add_argument("--allow-truncated", action="store_true", help="replay what a cut-short bag holds")
 
 
-def options_from_args(args, window) -> "ReplayOptions":
+def options_from_args(args, window):
     from drill_twin.bag.replay import ReplayOptions
 
     return ReplayOptions(window=window, warmup_s=args.warmup, drive=args.drive, outputs=args.outputs,

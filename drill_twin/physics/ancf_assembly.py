@@ -41,7 +41,6 @@ def assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f):
     gr = np.empty(8)
     H = np.empty((8, 8))
     tv = np.empty(6)
-    vk = np.empty(14)
     for i in range(f.shape[0]):
         f[i] = 0.0
     for e in range(ne):

@@ -9,7 +9,6 @@ speed controller stops integrating while the limit holds (conditional-integratio
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from drill_twin.physics.kernel_cache import drop_stale_cache
