@@ -60,6 +60,11 @@ def main() -> None:
         results[obj] = res
     chosen = choose(rows)
     report = {"fit_window_s": [0.0, VALIDATION[0]], "validation_window_s": list(VALIDATION),
+              "calibration": "drill-twin calibrate BAG --scene config/scenes/ritto_testrig.yaml --window 0:14 "
+                             "--lowpass 10 --outputs bit_rpm bit_torque_nm --objective OBJ --diff-step 0.1 "
+                             "--max-nfev 80 --restarts 4 --params bit_rock.mu_d bit_rock.a1 bit_rock.a2 "
+                             "model.structural_damping string[1].shear_modulus string[0].density",
+              "validation": "drill-twin replay BAG --scene cal14_OBJ.yaml --window 14:20 --warmup 1 --lowpass 10",
               "rule": "lowest S = max(|period err|/0.05, |max err|/0.10, |mean err|/0.10) of bit speed on the "
                       "validation window; if several have S <= 1, lowest bit-speed RMSE among them",
               "objectives": rows, "chosen": chosen}
@@ -78,6 +83,7 @@ def main() -> None:
         ax.plot(res.t_s, res.outputs["bit_rpm"], lw=0.8 if obj != chosen else 1.2,
                 label=f"{obj}: S {r['score']:.2f}, RMSE {r['rmse_rpm']:.1f} rpm" + (" (chosen)" if obj == chosen else ""))
     ax.set_xlim(*VALIDATION)
+    ax.set_ylim(-10, 240)   # room for the legend above the oscillation
     ax.set_xlabel("time from bag start (s)")
     ax.set_ylabel("bit speed (rpm)")
     ax.set_title("objective selection: calibrated on 0-14 s, validated on 14-20 s", fontsize=10)

@@ -108,3 +108,53 @@ def test_message_mapping_never_puts_nan_on_the_wire():
                             "hook_velocity_m_s")}
     s = drill_state_fields({**out, "wob_n": 50.0, "rop_m_h": 3.6}, "axial_torsional")
     assert s["rop_m_s"] == pytest.approx(1e-3) and s["on_bottom"] is False
+
+
+def test_node_and_simulate_record_the_same_messages(tmp_path, monkeypatch):
+    """The node (recording.path, not real time) and `simulate --record` over the same scene write the same
+    DrillState and Float64 values frame by frame: one mapping (interfaces.twin_messages) behind both."""
+    import os
+    import random
+    import time
+
+    from drill_twin.ros import node as node_mod
+    from drill_twin.ros import rclpy_compat as rclpy
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.Random(os.getpid() ^ time.time_ns()).choice(
+        [*range(1, 100), *range(200, 233)])))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    monkeypatch.delenv("CYCLONEDDS_URI", raising=False)
+    scene = Path(__file__).parent / "ros_procs" / "short_scene.yaml"   # rpm-controlled, 10 ms frames
+    frames = 60
+    rclpy.init(args=["test", "--ros-args", "-p", f"scene_file:={scene}", "-p", "real_time:=false",
+                     "-p", f"recording.path:={tmp_path / 'node.mcap'}"])
+    try:
+        node = node_mod.DrillTwinNode()
+        try:
+            for _ in range(frames):
+                node._tick()
+            period = node.period_s
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    assert main(["simulate", str(scene), "--duration", str(frames * period), "--record",
+                 str(tmp_path / "sim.mcap"), "--no-progress"]) == 0
+    a, ta, _ = _read(tmp_path / "node.mcap")
+    b, tb, _ = _read(tmp_path / "sim.mcap")
+    for topic in (T.STATE_TOPIC, T.HOOKLOAD_TOPIC, T.SURFACE_TORQUE_TOPIC, T.BIT_RPM_TOPIC, T.STICK_SLIP_TOPIC):
+        assert ta[topic] == tb[topic], topic
+    assert len(a[T.STATE_TOPIC]) == len(b[T.STATE_TOPIC]) == frames
+    fields = [f for f in interfaces_fields(T.DRILL_STATE) if f != "header"]
+    for (_, ma), (_, mb) in zip(a[T.STATE_TOPIC], b[T.STATE_TOPIC]):
+        assert (ma.header.stamp.sec, ma.header.stamp.nanosec, ma.header.frame_id) == \
+               (mb.header.stamp.sec, mb.header.stamp.nanosec, mb.header.frame_id)
+        assert {f: getattr(ma, f) for f in fields} == {f: getattr(mb, f) for f in fields}
+    for topic in (T.HOOKLOAD_TOPIC, T.SURFACE_TORQUE_TOPIC, T.BIT_RPM_TOPIC):
+        assert [m.data for _, m in a[topic]] == [m.data for _, m in b[topic]], topic
+
+
+def interfaces_fields(typename: str) -> list[str]:
+    from drill_twin import interfaces
+
+    return [name for name, _ in interfaces.fields(typename)]

@@ -1,5 +1,7 @@
 # Calibrated by drill-twin calibrate on run175.mcap, window 0:20 s, outputs bit_rpm, bit_torque_nm
 # (2026-12-13; cost 0.1058 -> 0.02654, 42 evaluations)
+# objective chosen on 0-20 s only: calibrated on 0-14 s with each, validated on 14-20 s (bags/README.md,
+#   bags/ritto_run175_selection.json)
 # from scene config/scenes/ritto_testrig.yaml (see its comments for the physics); objective features, drive filter {'despike_s': 0.0, 'lowpass_hz': 10.0}
 #   bit_rock.mu_d = 0.0124505 +- 0.0025 (start 0.029)
 #   bit_rock.a1 = 1.35948 +- 0.28 (start 0.48)

@@ -527,8 +527,9 @@ class TwinBagWriter:
     SCALARS = {T.HOOKLOAD_TOPIC: "hookload", T.SURFACE_TORQUE_TOPIC: "surface_torque", T.BIT_RPM_TOPIC: "bit_rpm"}
 
     def __init__(self, path: str | Path, *, scene_name: str = "", t0_ns: int = 0, custom: Mapping | None = None,
-                 stick_slip_period_s: float = 1.0, model: str = "axial_torsional"):
+                 stick_slip_period_s: float = 1.0, model: str = "axial_torsional", frame_id: str | None = None):
         from drill_twin.bag.recorder import BagRecorder
+        from drill_twin.interfaces.twin_messages import DEFAULT_FRAME_ID
 
         self.t0_ns = int(t0_ns)
         self.rec = BagRecorder(path, custom_data={"drill_twin.scene": scene_name, **(custom or {})})
@@ -540,7 +541,7 @@ class TwinBagWriter:
         self.rec.add_topic(T.STICK_SLIP_TOPIC, T.STICK_SLIP)
         self.period = stick_slip_period_s
         self._next_ss = stick_slip_period_s
-        self.scene_name = scene_name
+        self.frame_id = DEFAULT_FRAME_ID if frame_id is None else frame_id
         self.model = model
 
     def _ns(self, t_s: float) -> int:
@@ -558,13 +559,13 @@ class TwinBagWriter:
                                                          with_header)
 
         ns = self._ns(t_s)
-        self.rec.write(T.STATE_TOPIC, with_header(drill_state_fields(out, self.model), ns, self.scene_name), ns, ns)
+        self.rec.write(T.STATE_TOPIC, with_header(drill_state_fields(out, self.model), ns, self.frame_id), ns, ns)
         for topic, key in self.SCALARS.items():
             self.rec.write(topic, {"data": float(out[SCALAR_OUTPUTS[key]])}, ns, ns)
         if twin is not None and t_s + 1e-9 >= self._next_ss:
             self._next_ss += self.period
-            self.rec.write(T.STICK_SLIP_TOPIC, with_header(stick_slip_fields(twin.indicators()), ns,
-                                                           self.scene_name), ns, ns)
+            self.rec.write(T.STICK_SLIP_TOPIC, with_header(stick_slip_fields(twin.indicators()), ns, self.frame_id),
+                           ns, ns)
 
     def close(self) -> None:
         self.rec.close()

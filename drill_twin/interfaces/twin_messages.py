@@ -10,6 +10,8 @@ from typing import Any, Mapping
 SEVERITY_CAP = 1000.0
 """Severity of a window whose mean bit speed is 0 (bit at rest all window) is capped here."""
 STICK_SLIP_STATES = {"none": 0, "mild": 1, "severe": 2, "full_stick": 3}
+DEFAULT_FRAME_ID = "rig"
+"""header.frame_id of state and stick_slip unless the node's frame_id parameter says otherwise."""
 ON_BOTTOM_WOB_N = 100.0
 """DrillState.on_bottom: weight on bit above this (N)."""
 

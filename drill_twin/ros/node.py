@@ -74,7 +74,8 @@ except ImportError:
     HAVE_RCLPY = False
 
 from drill_twin.errors import ConfigError, DrillTwinError, SolverError
-from drill_twin.interfaces.twin_messages import SCALAR_OUTPUTS, drill_state_fields, fill, stick_slip_fields
+from drill_twin.interfaces.twin_messages import (DEFAULT_FRAME_ID, SCALAR_OUTPUTS, drill_state_fields, fill,
+                                                 stick_slip_fields)
 from drill_twin.ros.input_guard import CHANNELS, LIMIT_ACTIONS, TIMEOUT_ACTIONS, InputGuard
 from drill_twin.ros.pacing import POLICIES, Pacer
 
@@ -307,7 +308,7 @@ class DrillTwinNode(Node):
             ("diagnostics_period_s", 1.0, D("period of /diagnostics (simulation time)", lo=0.01, hi=60.0)),
             ("stick_slip_period_s", 0.5, D("period of stick_slip (simulation time)", lo=0.001, hi=60.0)),
             ("snapshot_period_s", 1.0, D("good-state snapshots for solver-failure recovery", lo=0.0, hi=600.0)),
-            ("frame_id", "rig", D("header.frame_id of state and stick_slip")),
+            ("frame_id", DEFAULT_FRAME_ID, D("header.frame_id of state and stick_slip")),
             ("stats_file", "", D("write the pacing statistics as JSON here at shutdown; empty: off")),
         ]
         self._params = {}
