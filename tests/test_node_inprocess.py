@@ -141,3 +141,16 @@ def test_merge_frames_advances_the_twin_by_the_merged_periods(ros_env):
         assert node.pacer.skipped_periods == 4 and node.pacer.merged_periods == 5
     finally:
         node.destroy_node()
+
+
+def test_recording_never_overwrites_an_earlier_bag(ros_env, tmp_path):
+    """A restarted node with the same recording path keeps the earlier bag and records beside it."""
+    bag = tmp_path / "run.mcap"
+    bag.write_bytes(b"an earlier recording")
+    node = make_node("-p", f"recording.path:={bag}")
+    try:
+        assert bag.read_bytes() == b"an earlier recording"
+        others = [p for p in tmp_path.glob("run_*.mcap")]
+        assert len(others) == 1 and others[0] != bag
+    finally:
+        node.destroy_node()

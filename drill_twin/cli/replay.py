@@ -101,7 +101,7 @@ def register(subparsers) -> None:
                    help="max: as fast as possible; 1.0: real time (2.0: twice real time)")
     p.add_argument("--json", action="store_true", help="print the result (metrics.<output>) as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="overlay plot of measured and twin outputs")
-    p.add_argument("--record", metavar="OUT.mcap", help="record the replayed twin (commands, state) to a bag")
+    p.add_argument("--record", metavar="OUT.mcap", help="record the replayed twin (commands, state) to a bag (overwritten if it exists)")
     p.add_argument("--progress", action="store_true", help="progress bar on stderr")
     add_drive_options(p)
     p.set_defaults(func=run)

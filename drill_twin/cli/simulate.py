@@ -31,7 +31,8 @@ def register(subparsers) -> None:
     p.add_argument("--record", metavar="OUT.mcap",
                    help="record the run as a rosbag2 MCAP with the node's topics: the setpoints applied "
                         "(/drill_twin/cmd/*), /drill_twin/state and hookload, surface_torque, bit_rpm every "
-                        "frame, /drill_twin/stick_slip once a second; `drill-twin replay` repeats it")
+                        "frame, /drill_twin/stick_slip once a second; `drill-twin replay` repeats it (an existing "
+                        "file is overwritten)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)

@@ -524,7 +524,13 @@ class DrillTwinNode(Node):
     # -- recording ------------------------------------------------------------------------------------------
     def _open_recording(self, path: str) -> None:
         from drill_twin.bag import BagRecorder
-        self.recorder = BagRecorder(path, custom_data={"scene": self.scene.name, "step_period_s": self.period_s})
+
+        target = Path(path)
+        if target.exists():  # a restarted node must not overwrite the last run's recording
+            target = target.with_name(f"{target.stem}_{time.strftime('%Y%m%d-%H%M%S')}{target.suffix}")
+            self.get_logger().warning(f"recording {path} exists: recording to {target} instead")
+        self.recorder = BagRecorder(target, overwrite=False,
+                                    custom_data={"scene": self.scene.name, "step_period_s": self.period_s})
         for pub, typename in ((self.pub_hookload, FLOAT64), (self.pub_torque, FLOAT64), (self.pub_bit_rpm, FLOAT64),
                               (self.pub_state, TYPENAMES["state"]), (self.pub_stick_slip, TYPENAMES["stick_slip"]),
                               (self.pub_diag, TYPENAMES["diagnostics"])):
