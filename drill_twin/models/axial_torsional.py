@@ -24,6 +24,7 @@ from drill_twin.scene.twin_sections import TWIN_SECTIONS
 TD_MODES = {"voltage": MODE_VOLTAGE, "rpm": MODE_RPM, "kinematic": MODE_KINEMATIC}
 HOIST_MODES = {"line": MODE_LINE, "kinematic": HOIST_KINEMATIC}
 RAD_S_TO_RPM = 30.0 / np.pi
+FN_EPS_N = 10.0  # smoothing of the live normal force near zero (bias eps^2 / 2N: 0.02 N at N = 2.5 kN)
 
 OUTPUT_NAMES = (
     "hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm", "bit_depth_m",
@@ -75,6 +76,8 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
     p[K.P_M_BLOCK] = block_weight_n / G_ACCEL
     p[K.P_W_BLOCK] = block_weight_n
     p[K.P_J_TD] = rig.quill_inertia_kg_m2 + rig.gear_ratio**2 * rig.rotor_inertia_kg_m2
+    p[K.P_CONTACT_LIVE] = 1.0 if mod.contact_normal == "live" else 0.0
+    p[K.P_FN_EPS] = FN_EPS_N
     return p
 
 
@@ -82,6 +85,29 @@ def default_prm() -> np.ndarray:
     """Scalar parameters with the scene defaults (drill_twin/scene/twin_sections.py), an 8.5 in bit, no block."""
     sec = {name: SimpleNamespace(**read_section({}, fields, name)) for name, fields in TWIN_SECTIONS.items()}
     return prm_from_sections(sec["rig"], sec["bit_rock"], sec["model"], bit_radius_m=0.108)
+
+
+def contact_geometry(path, node_md_m: np.ndarray, seg_weight_n: np.ndarray) -> np.ndarray:
+    """Per node (du, dv, wu, wv): the dogleg vector t_(i+1/2) - t_(i-1/2) over the node's tributary length
+    and the lateral part of its buoyed weight (half of each adjacent segment's w_b L along z, down), both
+    in the hole's normal plane at the node, on the parallel-transported frame (u, v). The live normal force
+    is |F (du, dv) + (wu, wv)|, Johancsik's soft-string lateral load in vector form (as in
+    drill_twin.physics.soft_string). Ends: the node's own tangent closes the half length."""
+    md = np.asarray(node_md_m, float)
+    t_n, u_n, v_n = path.frame(md)
+    t_mid = path.tangent(0.5 * (md[:-1] + md[1:]))
+    t_lo = np.vstack([t_n[:1], t_mid])  # tangent at the top of the tributary length
+    t_hi = np.vstack([t_mid, t_n[-1:]])
+    d = t_hi - t_lo
+    w = np.zeros(len(md))
+    w[:-1] += 0.5 * seg_weight_n
+    w[1:] += 0.5 * seg_weight_n
+    out = np.empty((len(md), 4))
+    out[:, 0] = np.einsum("ij,ij->i", d, u_n)
+    out[:, 1] = np.einsum("ij,ij->i", d, v_n)
+    out[:, 2] = w * u_n[:, 2]
+    out[:, 3] = w * v_n[:, 2]
+    return out
 
 
 class AxialTorsionalModel:
@@ -165,15 +191,16 @@ class AxialTorsionalModel:
         wob = ic.wob_n
         weights_below = np.cumsum(nd[::-1, K.N_W])[::-1]  # sum_{j >= i} W_j
         force = weights_below[1:] - wob  # element e carries nodes e+1..n
-        ft = np.array([K.wall_friction(0.0, w, nd[i, K.N_FN], nd[i, K.N_R], nd[i, K.N_MUK], nd[i, K.N_MUS],
+        base = K.TOP + K.NODE * np.arange(n)
+        y[base + 2] = force / el[:, K.E_KA]
+        fn = K.normal_forces(y, nd, el, p)  # from the static tension (live) or N_FN (frozen)
+        ft = np.array([K.wall_friction(0.0, w, fn[i], nd[i, K.N_R], nd[i, K.N_MUK], nd[i, K.N_MUS],
                                        p[K.P_FRIC_EPS], p[K.P_V_STRIBECK])[1] for i in range(n + 1)])
         node_tq = ft + nd[:, K.N_CT] * w
         tq_bit = 0.0
         if wob > 0 and p[K.P_BIT_ON]:
             tq_bit = float(tob(wob, w, p[K.P_R_BIT], p[K.P_MU_D], p[K.P_W_REF], p[K.P_A1], p[K.P_A2]))
         torque = np.cumsum(node_tq[::-1])[::-1][1:] + tq_bit  # drilling-sense torque in element e
-        base = K.TOP + K.NODE * np.arange(n)
-        y[base + 2] = force / el[:, K.E_KA]
         y[base + 3] = -torque / el[:, K.E_KT]
         y[K.TOP + K.NODE * np.arange(n + 1) + 1] = w
         hook = weights_below[0] - wob
@@ -223,10 +250,11 @@ class AxialTorsionalModel:
         }
 
     def profiles(self, y: np.ndarray) -> dict:
-        """Axial force (tension +) and torque along MD at element mid-points."""
+        """Axial force (tension +) and torque along MD at element mid-points; wall normal force per node."""
         force, torque = K.element_loads(y, self.elems)
         md = 0.5 * (self.node_md_m[:-1] + self.node_md_m[1:])
-        return {"md_m": md, "axial_force_n": force, "torque_nm": torque}
+        return {"md_m": md, "axial_force_n": force, "torque_nm": torque, "node_md_m": self.node_md_m,
+                "normal_force_n": K.normal_forces(y, self.nodes, self.elems, self.prm)}
 
     def energy(self, y: np.ndarray) -> float:
         return float(K.energy(y, self.nodes, self.elems, self.prm, self.z_hook_m))
@@ -336,6 +364,7 @@ class AxialTorsionalModel:
         nodes[:, K.N_MUS] = np.where(fn > 0, lump(fn_seg * segs.static_friction) / safe, lump(segs.static_friction))
         nodes[:, K.N_CA] = lump(mod.axial_damping_n_s_m_m * length)
         nodes[:, K.N_CT] = lump(mod.torsional_damping_nm_s_rad_m * length)
+        nodes[:, K.N_DU:K.N_WV + 1] = contact_geometry(path, segs.nodes_md_m, segs.buoyed_weight_n_m * length)
         p = prm_from_sections(rig, br, mod, scene.string[0].od_m / 2.0, op.block_weight_n)
         nodes[0, K.N_M] += p[K.P_M_BLOCK]
         nodes[0, K.N_W] += op.block_weight_n

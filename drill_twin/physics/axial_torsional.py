@@ -12,10 +12,16 @@ however far the string turns or moves, so CVODE's relative tolerance acts on wha
 Element forces: F = EA/L e + c_int de/dt (tension +), T = GJ/L psi + c_int dpsi/dt. Node i:
     M_i dv_i/dt = W_i + F_i - F_(i-1) - c_a v_i - f_a,i (+ boundary terms)
     J_i dw_i/dt =       T_i - T_(i-1) - c_t w_i - f_t,i
-Wall friction from the soft-string normal force N_i (per node, N) acts against the pipe surface's slip
+Wall friction from the normal force N_i (per node, N) acts against the pipe surface's slip
 velocity (v, r w): magnitude mu(|slip|) N_i |slip| / sqrt(|slip|^2 + eps^2), with
 mu = mu_k + (mu_s - mu_k) exp(-|slip| / v_s); so rotation turns most of the friction into torque and
-axial drag falls as v / (r w), as on a rig.
+axial drag falls as v / (r w), as on a rig. N_i follows the live axial force (P_CONTACT_LIVE = 1):
+Johancsik's soft-string normal force in vector form over the node's tributary length,
+    N_i = |F_i d_i + W_i|  (smoothed: sqrt(|.|^2 + eps_N^2) - eps_N),
+d_i = t_(i+1/2) - t_(i-1/2) the dogleg vector and W_i the lateral buoyed weight, both in the hole's normal
+plane at the node (constant geometry, columns N_DU..N_WV), F_i the mean elastic tension EA/L e of the
+adjacent elements. Only the elastic part: the internal damper would couple w_i to v_(i-1), outside the
+band. P_CONTACT_LIVE = 0 keeps N_i frozen at N_FN.
 
 Top drive (drill_twin.physics.top_drive): eq. 17 with the converter's smooth current limit (torque limit
 n K_m I_max) in voltage and RPM modes, the PI speed controller with conditional-integration anti-windup.
@@ -47,7 +53,11 @@ N_MUK = 5  # sliding friction
 N_MUS = 6  # static friction
 N_CA = 7  # axial viscous damping to the mud, N s/m
 N_CT = 8  # torsional viscous damping to the mud, N m s/rad
-N_COLS = 9
+N_DU = 9  # dogleg vector t_(i+1/2) - t_(i-1/2) in the node's normal plane, component along u (-)
+N_DV = 10  # ... along v = t x u
+N_WU = 11  # lateral buoyed weight of the tributary length along u, N
+N_WV = 12  # ... along v
+N_COLS = 13
 # --- element columns (elems, shape (n, E_COLS)) ---
 E_KA = 0  # EA/L, N/m
 E_KT = 1  # GJ/L, N m/rad
@@ -90,7 +100,9 @@ P_J_TD = 30
 P_I_MAX = 31  # armature current limit, A (the top drive's torque limit / (n K_m)); <= 0: none
 P_LIM_SMOOTH = 32  # corner width of the smooth current limit, fraction of (R + K_c) I_max volts
 P_TAU_LIM = 33  # time constant of the current-limit loop, s
-P_COLS = 34
+P_CONTACT_LIVE = 34  # 1: N_i from the live axial force; 0: frozen at N_FN
+P_FN_EPS = 35  # smoothing of |F d + W| near zero, N
+P_COLS = 36
 # --- inputs (inp): 4 inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
 IN_V_HOOK = 0
 IN_VOLT = 1
@@ -149,6 +161,41 @@ def wall_friction(v, w, fn, r, muk, mus, eps, v_str):
     return f * v, f * vt * r
 
 
+@njit(cache=True, inline="always")
+def normal_force(nodes, i, f_node, live, eps_n):
+    """Wall normal force on node i (N): |F d_i + W_i| smoothed near zero, or the frozen N_FN."""
+    if live == 0.0:
+        return nodes[i, N_FN]
+    a = f_node * nodes[i, N_DU] + nodes[i, N_WU]
+    b = f_node * nodes[i, N_DV] + nodes[i, N_WV]
+    return np.sqrt(a * a + b * b + eps_n * eps_n) - eps_n
+
+
+@njit(cache=True, inline="always")
+def node_tension(fe_above, fe_below, i, n):
+    """Mean elastic tension of the elements next to node i (the one element at the ends)."""
+    if n == 0:
+        return 0.0
+    if i == 0:
+        return fe_below
+    if i == n:
+        return fe_above
+    return 0.5 * (fe_above + fe_below)
+
+
+@njit(cache=True)
+def normal_forces(y, nodes, elems, prm):
+    """Wall normal force per node (N) in state y, as the right-hand side uses it."""
+    n = elems.shape[0]
+    out = np.empty(n + 1)
+    fe_above = 0.0
+    for i in range(n + 1):
+        fe_below = elems[i, E_KA] * y[TOP + NODE * i + 2] if i < n else 0.0
+        out[i] = normal_force(nodes, i, node_tension(fe_above, fe_below, i, n), prm[P_CONTACT_LIVE], prm[P_FN_EPS])
+        fe_above = fe_below
+    return out
+
+
 @njit(cache=True)
 def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
     """Right-hand side dy/dt = f(t, y) into yd; boundary quantities into diag (see D_*)."""
@@ -156,9 +203,12 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
     eps = prm[P_FRIC_EPS]
     v_str = prm[P_V_STRIBECK]
     tau = prm[P_TAU_KIN]
+    live = prm[P_CONTACT_LIVE]
+    eps_n = prm[P_FN_EPS]
     v_hook, dv_hook = input_value(inp, IN_V_HOOK, t)
     f_above = 0.0
     t_above = 0.0
+    fe_above = 0.0
     bit = TOP + NODE * n
     wob = 0.0
     tq_bit = 0.0
@@ -169,14 +219,17 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
         w = y[b + 1]
         f_below = 0.0
         t_below = 0.0
+        fe_below = 0.0
         if i < n:
             vn = y[b + NODE]
             wn = y[b + NODE + 1]
-            f_below = elems[i, E_KA] * y[b + 2] + elems[i, E_CA] * (vn - v)
+            fe_below = elems[i, E_KA] * y[b + 2]
+            f_below = fe_below + elems[i, E_CA] * (vn - v)
             t_below = elems[i, E_KT] * y[b + 3] + elems[i, E_CT] * (wn - w)
             yd[b + 2] = vn - v
             yd[b + 3] = wn - w
-        fa, ft = wall_friction(v, w, nodes[i, N_FN], nodes[i, N_R], nodes[i, N_MUK], nodes[i, N_MUS], eps, v_str)
+        fn = normal_force(nodes, i, node_tension(fe_above, fe_below, i, n), live, eps_n)
+        fa, ft = wall_friction(v, w, fn, nodes[i, N_R], nodes[i, N_MUK], nodes[i, N_MUS], eps, v_str)
         fsum = nodes[i, N_W] + f_below - f_above - nodes[i, N_CA] * v - fa
         tsum = t_below - t_above - nodes[i, N_CT] * w - ft
         if i == 0:
@@ -230,6 +283,7 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
             if n > 0:
                 f_above = f_below
                 t_above = t_below
+                fe_above = fe_below
                 continue
         if i == n:
             # --- bit-rock (eqs. 18-19) ---
@@ -265,6 +319,7 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
         yd[b + 1] = tsum / nodes[i, N_J]
         f_above = f_below
         t_above = t_below
+        fe_above = fe_below
     diag[D_WOB] = wob
     diag[D_TOB] = tq_bit
     diag[D_ROP] = rate
@@ -278,7 +333,9 @@ def rhs(t, y, yd, nodes, elems, prm, inp, diag):
 @njit(cache=True)
 def band_jacobian_fd(t, y, f0, jac, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork):
     """Band Jacobian df/dy by coloured forward differences: columns j = k mod (lband+uband+1) share one
-    right-hand-side evaluation, as they touch disjoint rows. Writes only the band of the (N, N) array."""
+    right-hand-side evaluation, as they touch disjoint rows. Writes only the band of the (N, N) array.
+    Every dependency must lie in the band: the live normal force of node i reads e_(i-1) and e_i (rows of
+    v_i, w_i: at most 3 columns away), so it does."""
     neq = y.shape[0]
     width = lband + uband + 1
     srur = 1.4901161193847656e-08

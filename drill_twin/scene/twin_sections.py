@@ -12,6 +12,7 @@ HOIST_MODES = ("line", "kinematic")
 FIDELITIES = ("soft_string", "axial_torsional", "ancf")
 ROP_LAWS = ("none", "depth_of_cut")
 INITIAL_STATES = ("off_bottom", "on_bottom")
+CONTACT_NORMALS = ("live", "frozen")
 METHODS = ("cvode", "ida")
 JACOBIANS = ("numba_fd", "sundials_dq")
 
@@ -78,6 +79,9 @@ MODEL_FIELDS = [
               "mode k gets zeta = this x w_k / 2, so high modes are damped and the first ones barely"),
     Field("friction_regularisation", "m/s", default=2.0e-3, check="positive", attr="friction_regularisation_m_s"),
     Field("stribeck_velocity", "m/s", default=0.05, check="positive", attr="stribeck_velocity_m_s"),
+    Field("contact_normal", kind=str, default="live", check=("choice", CONTACT_NORMALS),
+          doc="live: wall normal force from the path curvature, weight and the live axial force (Johancsik); "
+              "frozen: held at the soft-string solution of the initial state"),
     Field("initial_state", kind=str, default="off_bottom", check=("choice", INITIAL_STATES),
           doc="on_bottom: static equilibrium with operation.wob at the bit"),
     Field("off_bottom_clearance", "m", default=0.5, check="nonneg", attr="off_bottom_clearance_m"),
