@@ -21,12 +21,12 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
-import yaml
 
 from drill_twin.bag import topics as T
 from drill_twin.bag.metrics import compare
 from drill_twin.bag.reader import BagReader
 from drill_twin.errors import ConfigError, InputError
+from drill_twin.scene.loader import read_scene_yaml
 
 # The surface RPM a kinematic top drive imposes, as a command (the twin records what it imposed here);
 # logged rig data carry it as the measured top-drive RPM instead.
@@ -61,12 +61,7 @@ def load_raw_scene(scene: str | Path | Mapping) -> tuple[dict, str]:
     if isinstance(scene, Mapping):
         return copy.deepcopy(dict(scene)), ""
     path = Path(scene)
-    if not path.is_file():
-        raise ConfigError("", f"scene file {path} does not exist")
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError("", f"{path} is not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    raw = read_scene_yaml(path)
     if not isinstance(raw, dict):
         raise ConfigError("", f"{path}: a scene must be a YAML mapping")
     return raw, str(path)

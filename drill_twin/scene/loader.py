@@ -14,18 +14,22 @@ from drill_twin.scene.schema import read_section, read_value
 TOP_LEVEL = ("name", "well", "hole", "string", "fluid", "operation")
 
 
-def load_scene(path: str | Path) -> m.Scene:
-    """Load and validate a scene file."""
+def read_scene_yaml(path: str | Path):
+    """The parsed YAML of a scene file (not yet validated); one-line errors for a missing or broken file."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError("", f"scene file {path} does not exist")
     try:
-        raw = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ConfigError("", f"{path} is not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
-    return scene_from_dict(raw, source=str(path))
+
+
+def load_scene(path: str | Path) -> m.Scene:
+    """Load and validate a scene file."""
+    return scene_from_dict(read_scene_yaml(path), source=str(path))
 
 
 def scene_from_dict(raw, source: str = "") -> m.Scene:
@@ -195,4 +199,4 @@ def _component(where: str, v: dict) -> m.Component:
     )
 
 
-__all__ = ["load_scene", "scene_from_dict", "read_value"]
+__all__ = ["load_scene", "read_scene_yaml", "scene_from_dict", "read_value"]
