@@ -135,6 +135,8 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
             if writer is not None:  # the initial setpoints as commands at t = 0, so the bag drives a replay
                 writer.write_setpoints(twin.t, {**initial_commands(twin, scene), **sp} if i == 0 else sp)
             out = twin.advance(frame, sp or None)
+            if i == 0:
+                wall_first = time.perf_counter() - wall0  # includes numba's one-off kernel compile or cache load
             for name in rec:
                 rec[name][i] = out[name]
             if writer is not None:
@@ -152,7 +154,11 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         "scene": scene.name,
         "duration_s": float(rec["t_s"][-1]),
         "wall_s": wall,
-        "rtf": float(rec["t_s"][-1] / wall) if wall > 0 else float("inf"),
+        "first_frame_wall_s": wall_first,
+        # RTF of the run after its first frame, which carries the one-off kernel compile or cache load
+        "rtf": float((rec["t_s"][-1] - rec["t_s"][0]) / (wall - wall_first)) if n > 1 and wall > wall_first
+        else float(rec["t_s"][-1] / wall),
+        "rtf_with_startup": float(rec["t_s"][-1] / wall) if wall > 0 else float("inf"),
         "frame_s": frame,
         "states": twin.model.neq,
         "elements": twin.model.n_el,
@@ -191,7 +197,8 @@ def run(args) -> int:
         ss = summary["stick_slip"]
         o = summary["outputs"]
         print(f"{summary['scene']}: {summary['duration_s']:.2f} s simulated in {summary['wall_s']:.2f} s "
-              f"(RTF {summary['rtf']:.1f})")
+              f"(RTF {summary['rtf']:.1f} after the first frame, which took {summary['first_frame_wall_s']:.2f} s "
+              f"to load the compiled kernels)")
         print(f"  bit RPM {o['bit_rpm']['mean']:.1f} (min {o['bit_rpm']['min']:.1f}, max {o['bit_rpm']['max']:.1f}), "
               f"WOB {o['wob_n']['mean'] / 1e3:.1f} kN, hookload {o['hookload_n']['mean'] / 1e3:.1f} kN, "
               f"surface torque {o['surface_torque_nm']['mean'] / 1e3:.2f} kN m")
