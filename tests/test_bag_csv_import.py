@@ -5,6 +5,7 @@ not against numbers the code produced.
 """
 from __future__ import annotations
 
+import os
 import csv
 from pathlib import Path
 
@@ -133,7 +134,8 @@ def test_cli_import_and_its_errors(tmp_path, monkeypatch, capsys):
     assert rc == 2 and err.count("\n") == 1 and "expected COLUMN=VALUE" in err
 
 
-@pytest.mark.skipif(not RIG_CSV.is_file(), reason=f"test-rig data not found at {RIG_CSV} (../shared/data)")
+@pytest.mark.skipif(not RIG_CSV.is_file() and not os.environ.get("CI"),
+                    reason=f"test-rig data not found at {RIG_CSV} (../shared/data); under CI it must be there")
 def test_first_second_of_the_test_rig_csv(tmp_path):
     out = tmp_path / "rig.mcap"
     mapping = {"top_speed_rpm": "top_drive_rpm", "bit_speed_rpm": "bit_rpm", "bit_torque_nm": "bit_torque",
@@ -154,7 +156,8 @@ def test_first_second_of_the_test_rig_csv(tmp_path):
     open_bag(out, {q.topic: T.FLOAT64 for q in (T.QUANTITIES[m] for m in mapping.values())}, strict_times=True)
 
 
-@pytest.mark.skipif(not RIG_CSV.is_file(), reason=f"test-rig data not found at {RIG_CSV} (../shared/data)")
+@pytest.mark.skipif(not RIG_CSV.is_file() and not os.environ.get("CI"),
+                    reason=f"test-rig data not found at {RIG_CSV} (../shared/data); under CI it must be there")
 def test_rig_csv_auto_maps_its_columns(tmp_path):
     res = import_csv(RIG_CSV, tmp_path / "auto.mcap", max_time_s=0.1)
     assert {p.column: p.topic for p in res.columns} == {

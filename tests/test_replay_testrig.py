@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import os
 import numpy as np
 import pytest
 
@@ -20,7 +21,8 @@ SCENE = ROOT / "config" / "scenes" / "ritto_testrig.yaml"
 CALIBRATED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated.yaml"
 DRIVE = dict(lowpass_hz=10.0)
 
-pytestmark = pytest.mark.skipif(not CSV.is_file(), reason=f"test-rig data not found at {CSV}")
+pytestmark = pytest.mark.skipif(not CSV.is_file() and not os.environ.get("CI"),
+                                reason=f"test-rig data not found at {CSV}; under CI it must be there")
 
 
 @pytest.fixture(scope="module")
