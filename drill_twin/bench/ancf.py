@@ -90,7 +90,7 @@ def _exu_kernel_fns(ne):
     mbs.Assemble()
     ss = exu.SimulationSettings()
     _no_solution_file(ss)
-    ss.linearSolverType = exu.LinearSolverType.EigenSparse
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     solver = exu.MainSolverImplicitSecondOrder()
     solver.InitializeSolver(mbs, ss)
     n = mbs.systemData.ODE2Size()
@@ -153,8 +153,7 @@ def kernels(ne=100, blocks=41, block_s=2e-3):
 
 def _exu_cable(ne, length=1.0, EA=1e6, EI=1.0, rho_a=1.0, direction=(1.0, 0.0, 0.0), clamp=False):
     import exudyn as exu
-    from exudyn.itemInterface import (MarkerNodeCoordinate, NodePointSlope1, ObjectANCFCable,
-                                      ObjectConnectorCoordinate, ObjectGround, MarkerBodyPosition)
+    from exudyn.itemInterface import MarkerNodeCoordinate, NodePointSlope1, ObjectANCFCable, ObjectConnectorCoordinate
 
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -162,14 +161,10 @@ def _exu_cable(ne, length=1.0, EA=1e6, EI=1.0, rho_a=1.0, direction=(1.0, 0.0, 0
     le = length / ne
     nodes = [mbs.AddNode(NodePointSlope1(referenceCoordinates=list(i * le * d) + list(d))) for i in range(ne + 1)]
     for e in range(ne):
-        mbs.AddObject(ObjectANCFCable(nodeNumbers=[nodes[e], nodes[e + 1]], physicsLength=le,
-                                      physicsMassPerLength=rho_a, physicsBendingStiffness=EI,
-                                      physicsAxialStiffness=EA))
+        mbs.AddObject(ObjectANCFCable(nodeNumbers=[nodes[e], nodes[e + 1]], length=le,
+                                      massPerLength=rho_a, bendingStiffness=EI,
+                                      axialStiffness=EA))
     if clamp:
-        ground = mbs.AddObject(ObjectGround())
-        mg = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground))
-        del mg
-        from exudyn.itemInterface import MarkerObjectODE2Coordinates  # noqa: F401  (API presence)
         gnode = mbs.AddNode(exu.itemInterface.NodePointGround())
         mgc = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
         tan = int(np.argmax(np.abs(d)))
@@ -183,10 +178,7 @@ def _exu_cable(ne, length=1.0, EA=1e6, EI=1.0, rho_a=1.0, direction=(1.0, 0.0, 0
 
 def _no_solution_file(ss):
     """Keep Exudyn from writing a solution/ folder into the working directory."""
-    try:
-        ss.solutionSettings.writeSolutionToFile = False
-    except Exception:  # newer name
-        ss.solution.file.write = False
+    ss.solution.file.write = False
 
 
 def exudyn_cantilever(ne, load=1e-3):
@@ -218,7 +210,7 @@ def _exu_static_settings(exu, atol):
     ss.staticSolver.newton.relativeTolerance = 1e-10
     ss.staticSolver.newton.absoluteTolerance = atol
     ss.staticSolver.verboseMode = 0
-    ss.linearSolverType = exu.LinearSolverType.EigenSparse
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     return ss
 
 
@@ -239,9 +231,9 @@ def exudyn_hanging_pipe(ne, length=1000.0):
     le = length / ne
     nodes = [mbs.AddNode(NodePointSlope1(referenceCoordinates=list(i * le * d) + list(d))) for i in range(ne + 1)]
     for e in range(ne):
-        o = mbs.AddObject(ObjectANCFCable(nodeNumbers=[nodes[e], nodes[e + 1]], physicsLength=le,
-                                          physicsMassPerLength=rho_a, physicsBendingStiffness=EI,
-                                          physicsAxialStiffness=EA))
+        o = mbs.AddObject(ObjectANCFCable(nodeNumbers=[nodes[e], nodes[e + 1]], length=le,
+                                          massPerLength=rho_a, bendingStiffness=EI,
+                                          axialStiffness=EA))
         mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=o)),
                                          loadVector=[0.0, 0.0, -g_b]))
     mg = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
@@ -275,7 +267,7 @@ def exudyn_torsion(ne, length=1000.0, torque_nm=2.0e3):
     nodes = [mbs.AddNode(NodeRigidBodyEP(referenceCoordinates=[i * le, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]))
              for i in range(ne + 1)]
     for e in range(ne):
-        mbs.AddObject(ObjectBeamGeometricallyExact(nodeNumbers=[nodes[e], nodes[e + 1]], physicsLength=le,
+        mbs.AddObject(ObjectBeamGeometricallyExact(nodeNumbers=[nodes[e], nodes[e + 1]], length=le,
                                                    sectionData=sec))
     ground = mbs.AddNode(NodePointGround())
     mbs.AddObject(GenericJoint(markerNumbers=[mbs.AddMarker(MarkerNodeRigid(nodeNumber=ground)),
