@@ -92,6 +92,9 @@ def plot(rec: dict, path: str, title: str) -> None:
     ax[3].plot(t, rec["hookload_n"] / 1e3)
     ax[3].set_ylabel("hookload (kN)")
     ax[3].set_xlabel("time (s)")
+    for a in ax:
+        a.ticklabel_format(axis="y", useOffset=False)  # a steady hookload must read as kN, not an offset
+        a.grid(alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
