@@ -201,7 +201,7 @@ def run(args) -> int:
         o = summary["outputs"]
         print(f"{summary['scene']}: {summary['duration_s']:.2f} s simulated in {summary['wall_s']:.2f} s "
               f"(RTF {summary['rtf']:.1f} after the first frame, which took {summary['first_frame_wall_s']:.2f} s "
-              f"to load the compiled kernels)")
+              f"to compile or load the numba kernels)")
         print(f"  bit RPM {o['bit_rpm']['mean']:.1f} (min {o['bit_rpm']['min']:.1f}, max {o['bit_rpm']['max']:.1f}), "
               f"WOB {o['wob_n']['mean'] / 1e3:.1f} kN, hookload {o['hookload_n']['mean'] / 1e3:.1f} kN, "
               f"surface torque {o['surface_torque_nm']['mean'] / 1e3:.2f} kN m")
