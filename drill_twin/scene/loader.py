@@ -9,7 +9,7 @@ import yaml
 
 from drill_twin.errors import ConfigError
 from drill_twin.scene import model as m
-from drill_twin.scene.schema import read_section, read_value
+from drill_twin.scene.schema import read_section
 
 TOP_LEVEL = ("name", "well", "hole", "string", "fluid", "operation")
 
@@ -199,4 +199,4 @@ def _component(where: str, v: dict) -> m.Component:
     )
 
 
-__all__ = ["load_scene", "read_scene_yaml", "scene_from_dict", "read_value"]
+__all__ = ["load_scene", "read_scene_yaml", "scene_from_dict"]

@@ -78,13 +78,3 @@ def _weight_of_mass(quantity, target_unit: str):
     except pint.errors.DimensionalityError:
         return None
 
-
-def dimension_matches(value: str, target_unit: str) -> bool:
-    """True when a string quantity converts to `target_unit` (used where a key accepts two dimensions)."""
-    ureg = registry()
-    try:
-        q = ureg.Quantity(_normalise(value))
-        q.to(target_unit)
-        return True
-    except Exception:
-        return False
