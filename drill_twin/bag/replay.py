@@ -26,6 +26,7 @@ from drill_twin.bag import topics as T
 from drill_twin.bag.metrics import compare
 from drill_twin.bag.reader import BagReader
 from drill_twin.errors import ConfigError, InputError
+from drill_twin.models.outputs import STATE_OUTPUTS
 from drill_twin.scene.loader import read_scene_yaml
 
 # The surface RPM a kinematic top drive imposes, as a command (the twin records what it imposed here);
@@ -50,8 +51,7 @@ COMPARED = {
     "motor_current_a": "motor_current",
 }
 OSCILLATING = {"bit_rpm", "bit_torque_nm", "surface_torque_nm", "top_drive_rpm", "wob_n"}
-STATE_FIELDS = ("hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm",
-                "bit_depth_m", "hole_depth_m", "motor_current_a", "hook_velocity_m_s")
+STATE_FIELDS = STATE_OUTPUTS  # DrillState fields read back from a bag (drill_twin.models.outputs)
 
 
 # --- scenes as raw mappings with parameters addressed by path ------------------------------------------

@@ -105,7 +105,7 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
              record: str | None = None):
     """Run the twin; returns (record dict of arrays, summary dict). `record`: MCAP bag to write the run to
     (bag.replay.TwinBagWriter, the node's topics and messages)."""
-    from drill_twin.models.axial_torsional import OUTPUT_NAMES
+    from drill_twin.models.outputs import TWIN_OUTPUTS
     from drill_twin.scene import load_scene
     from drill_twin.twin import Twin
 
@@ -116,7 +116,7 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
     twin = Twin.from_scene(scene)
     frame = twin.frame_s
     n = max(1, int(round(duration_s / frame)))
-    rec = {name: np.empty(n) for name in ("t_s",) + OUTPUT_NAMES}
+    rec = {name: np.empty(n) for name in ("t_s",) + TWIN_OUTPUTS}
     bar = None
     if progress:
         from tqdm import tqdm

@@ -7,6 +7,13 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
+# DrillState fields copied from twin outputs of the same name, and the Float64 scalar topics -> twin output:
+# both from the one output table
+from drill_twin.models.outputs import SCALAR_OUTPUTS, STATE_OUTPUTS
+
+__all__ = ["SCALAR_OUTPUTS", "STATE_OUTPUTS", "SEVERITY_CAP", "STICK_SLIP_STATES", "DEFAULT_FRAME_ID", "ON_BOTTOM_WOB_N",
+           "finite", "stamp", "drill_state_fields", "stick_slip_fields", "with_header", "fill"]
+
 SEVERITY_CAP = 1000.0
 """Severity of a window whose mean bit speed is 0 (bit at rest all window) is capped here."""
 STICK_SLIP_STATES = {"none": 0, "mild": 1, "severe": 2, "full_stick": 3}
@@ -15,11 +22,6 @@ DEFAULT_FRAME_ID = "rig"
 ON_BOTTOM_WOB_N = 100.0
 """DrillState.on_bottom: weight on bit above this (N)."""
 
-# DrillState fields copied from twin outputs of the same name (SI; rpm for rotary speeds)
-STATE_OUTPUTS = ("hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm",
-                 "bit_depth_m", "hole_depth_m", "motor_current_a", "hook_position_m", "hook_velocity_m_s")
-# scalar topics (std_msgs/Float64, relative to the node namespace) -> twin output
-SCALAR_OUTPUTS = {"hookload": "hookload_n", "surface_torque": "surface_torque_nm", "bit_rpm": "bit_rpm"}
 
 
 def finite(v: Any, default: float = 0.0) -> float:

@@ -11,7 +11,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from drill_twin.errors import ConfigError
+from drill_twin.errors import ConfigError, InputError
+from drill_twin.models.outputs import RUNG_OUTPUTS
 from drill_twin.physics import axial_torsional as K
 from drill_twin.physics.bit_rock import tob
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
@@ -26,10 +27,11 @@ HOIST_MODES = {"line": MODE_LINE, "kinematic": HOIST_KINEMATIC}
 RAD_S_TO_RPM = 30.0 / np.pi
 FN_EPS_N = 10.0  # smoothing of the live normal force near zero (bias eps^2 / 2N: 0.02 N at N = 2.5 kN)
 
-OUTPUT_NAMES = (
-    "hookload_n", "surface_torque_nm", "top_drive_rpm", "bit_rpm", "wob_n", "bit_torque_nm", "bit_depth_m",
-    "hole_depth_m", "motor_current_a", "motor_voltage_v", "motor_torque_nm", "rop_m_h", "hook_velocity_m_s",
-)
+OUTPUT_NAMES = RUNG_OUTPUTS  # kept for callers of this module; the table is drill_twin.models.outputs
+# rung setpoint (drill_twin.models.rung.SETPOINTS, SI) -> kernel input
+SETPOINT_INPUTS = {"hook_velocity_m_s": K.IN_V_HOOK, "motor_voltage_v": K.IN_VOLT,
+                   "speed_setpoint_rad_s": K.IN_W_SET, "surface_speed_rad_s": K.IN_W_SURF}
+MODE_NAMES = {v: k for k, v in TD_MODES.items()}
 
 
 @dataclass
@@ -162,6 +164,52 @@ class AxialTorsionalModel:
 
     def input_at(self, k: int, t: float) -> float:
         return float(K.input_value(self.inp, k, t)[0])
+
+    # -- the rung interface (drill_twin.models.rung.TwinModel) --------------------------------------
+    @staticmethod
+    def _input_of(name: str) -> int:
+        if name not in SETPOINT_INPUTS:
+            raise InputError(f"unknown setpoint {name!r} (known: {', '.join(SETPOINT_INPUTS)})")
+        return SETPOINT_INPUTS[name]
+
+    def set_setpoint(self, name: str, value: float, t: float, ramp_s: float = 0.0) -> None:
+        self.set_input(self._input_of(name), value, t, ramp_s)
+
+    def setpoint(self, name: str, t: float) -> float:
+        return self.input_at(self._input_of(name), t)
+
+    def setpoint_settled(self, name: str, t: float) -> bool:
+        return bool(self.inp[4 * self._input_of(name) + 3] <= t)
+
+    def top_drive_mode(self) -> str:
+        return MODE_NAMES[int(self.prm[K.P_TD_MODE])]
+
+    def set_top_drive_mode(self, mode: str) -> None:
+        self.prm[K.P_TD_MODE] = TD_MODES[mode]
+
+    def hold_voltage(self, t: float) -> None:
+        if self.top_drive_mode() == "voltage":
+            self.set_input(K.IN_VOLT, self.steady_voltage_v, t, 0.0)
+
+    def end_frame(self, t0: float, t1: float) -> None:
+        """Drawworks end: the hook position is the integral of the hook velocity (trapezoid over the frame)."""
+        v0, v1 = self.input_at(K.IN_V_HOOK, t0), self.input_at(K.IN_V_HOOK, t1)
+        self.z_hook_m += 0.5 * (v0 + v1) * (t1 - t0)
+
+    def hook_position_m(self) -> float:
+        return float(self.z_hook_m)
+
+    def snapshot_extra(self) -> dict:
+        return {"inp": self.inp.copy(), "prm": self.prm.copy(), "z_hook": self.z_hook_m}
+
+    def restore_extra(self, extra: dict) -> None:
+        self.inp[:] = extra["inp"]
+        self.prm[:] = extra["prm"]
+        self.z_hook_m = extra["z_hook"]
+
+    def indicator_periods(self) -> dict:
+        return {"period_s": self.first_torsional_period_s(), "stiffness_nm_rad": self.torsional_stiffness_nm_rad(),
+                "smoothing_s": self.torsional_wave_time_s(), "line": self.torsional_stages()}
 
     # -- equations ----------------------------------------------------------------------------------
     def rhs(self, t, y, yd):

@@ -96,6 +96,9 @@ SOLVER_FIELDS = [
           doc="absolute tolerance in SI units of each unknown (gap: x 1e-2)"),
     Field("frame", "s", default=0.01, check="positive", attr="frame_s", doc="output frame of advance()"),
     Field("max_step", "s", default=0.0, check="nonneg", attr="max_step_s", doc="0: unbounded"),
+    Field("max_order", kind=int, default=5, check=("range", 1, 5),
+          doc="highest BDF order (orders 3-5 are not A-stable: lightly damped modes near the imaginary axis "
+              "can force small steps; 2 is the A-stable cap)"),
     Field("jacobian", kind=str, default="numba_fd", check=("choice", JACOBIANS)),
     Field("exact_frames", kind=bool, default=False, doc="stop exactly at every frame (tstop)"),
     Field("setpoint_ramp", "s", default=0.0, check="nonneg", attr="setpoint_ramp_s",

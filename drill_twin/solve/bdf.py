@@ -80,7 +80,6 @@ class BDFIntegrator:
                 ida_counter.terminal = [False]
                 ida_counter.direction = [0]
                 opts["eventsfn"] = ida_counter
-            opts.pop("max_order")
             self._solver = sun.ida.IDA(resfn, **opts)
             self._fbuf = fbuf
         self.t = float(t0)

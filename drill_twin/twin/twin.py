@@ -6,21 +6,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drill_twin.errors import ConfigError, InputError
-from drill_twin.models.axial_torsional import OUTPUT_NAMES, RAD_S_TO_RPM, AxialTorsionalModel
-from drill_twin.physics import axial_torsional as K
-from drill_twin.physics.top_drive import MODE_KINEMATIC, MODE_RPM, MODE_VOLTAGE
+from drill_twin.errors import InputError, SolverError
+from drill_twin.models.outputs import TWIN_OUTPUTS
+from drill_twin.models.rung import TOP_DRIVE_MODE_OF, TwinModel, build_model
 from drill_twin.scene.model import Scene
 from drill_twin.solve.bdf import BDFIntegrator, Snapshot
 from drill_twin.twin.indicators import StickSlipMonitor
 
+RAD_S_TO_RPM = 30.0 / np.pi
 SETPOINT_NAMES = ("hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm")
-# setpoint -> (model input, top-drive mode it selects or None, factor to SI)
+# twin setpoint -> (rung setpoint, drill_twin.models.rung.SETPOINTS, factor to SI)
 _SETPOINTS = {
-    "hook_velocity_m_s": (K.IN_V_HOOK, None, 1.0),
-    "motor_voltage_v": (K.IN_VOLT, MODE_VOLTAGE, 1.0),
-    "rpm_setpoint": (K.IN_W_SET, MODE_RPM, 1.0 / RAD_S_TO_RPM),
-    "surface_rpm": (K.IN_W_SURF, MODE_KINEMATIC, 1.0 / RAD_S_TO_RPM),
+    "hook_velocity_m_s": ("hook_velocity_m_s", 1.0),
+    "motor_voltage_v": ("motor_voltage_v", 1.0),
+    "rpm_setpoint": ("speed_setpoint_rad_s", 1.0 / RAD_S_TO_RPM),
+    "surface_rpm": ("surface_speed_rad_s", 1.0 / RAD_S_TO_RPM),
 }
 
 
@@ -50,9 +50,10 @@ class Twin:
     ramps and the integrator keeps its history (cheaper when setpoints change every frame).
     """
 
-    def __init__(self, model: AxialTorsionalModel, *, rtol: float = 1e-4, atol: float = 1e-6,
+    def __init__(self, model: TwinModel, *, rtol: float = 1e-4, atol: float = 1e-6,
                  method: str = "cvode", jacobian: str = "numba_fd", frame_s: float = 0.01,
                  exact_frames: bool = False, setpoint_ramp_s: float = 0.0, max_step_s: float = 0.0,
+                 max_order: int = 5,
                  window_s: float | None = None, initial_setpoints: Setpoints | None = None, y0=None):
         self.model = model
         self.frame_s = frame_s
@@ -63,24 +64,20 @@ class Twin:
         self.solver = BDFIntegrator(
             model.rhs, y0, 0.0, lband=model.lband, uband=model.uband,
             jac=model.jac if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
-            max_step=max_step_s, exact_frames=exact_frames,
+            max_step=max_step_s, max_order=max_order, exact_frames=exact_frames,
         )
-        self.period_estimate_s = model.first_torsional_period_s()
-        self.monitor = StickSlipMonitor(window_s or max(2.5 * self.period_estimate_s, 5.0),
-                                        model.torsional_stiffness_nm_rad(),
-                                        smoothing_s=model.torsional_wave_time_s(), line=model.torsional_stages())
+        ind = model.indicator_periods()
+        self.period_estimate_s = ind["period_s"]
+        self.monitor = StickSlipMonitor(window_s or max(2.5 * self.period_estimate_s, 5.0), ind["stiffness_nm_rad"],
+                                        smoothing_s=ind["smoothing_s"], line=ind["line"])
         if initial_setpoints is not None:
             self._apply(initial_setpoints, force_step=True)
-        self.last_outputs = model.outputs(0.0, y0)
+        self.last_outputs = {**model.outputs(0.0, y0), "hook_position_m": model.hook_position_m(), "t_s": 0.0}
 
     # -- construction ------------------------------------------------------------------------------
     @classmethod
     def from_scene(cls, scene: Scene, **overrides) -> "Twin":
-        mod = scene.section("model")
-        if mod.fidelity != "axial_torsional":
-            raise ConfigError("model.fidelity", f"the real-time twin runs the axial_torsional model, not {mod.fidelity}")
-        model = AxialTorsionalModel.from_scene(scene, overrides.pop("segment_m", None),
-                                               overrides.pop("bha_segment_m", None))
+        model = build_model(scene, overrides.pop("segment_m", None), overrides.pop("bha_segment_m", None))
         sol = scene.section("solver")
         sp = scene.section("setpoints")
         rig = scene.section("rig")
@@ -93,7 +90,8 @@ class Twin:
         else:
             initial.motor_voltage_v = sp.motor_voltage_v  # None: the steady voltage of the initial state
         opts = dict(rtol=sol.rtol, atol=sol.atol, method=sol.method, jacobian=sol.jacobian, frame_s=sol.frame_s,
-                    exact_frames=sol.exact_frames, setpoint_ramp_s=sol.setpoint_ramp_s, max_step_s=sol.max_step_s)
+                    exact_frames=sol.exact_frames, setpoint_ramp_s=sol.setpoint_ramp_s, max_step_s=sol.max_step_s,
+                    max_order=sol.max_order)
         opts.update(overrides)
         twin = cls(model, initial_setpoints=initial, **opts)
         twin.scene = scene
@@ -110,7 +108,7 @@ class Twin:
 
     def setpoints(self) -> dict:
         m = self.model
-        return {name: m.input_at(k, self.t) / f for name, (k, _, f) in _SETPOINTS.items()}
+        return {name: m.setpoint(key, self.t) / f for name, (key, f) in _SETPOINTS.items()}
 
     def _apply(self, sp: Setpoints | dict | None, force_step: bool = False) -> bool:
         """Set the inputs; True when the integrator must restart (a step or a mode switch)."""
@@ -121,27 +119,26 @@ class Twin:
         m = self.model
         t = self.solver.t
         restart = False
-        for name, (k, mode, factor) in _SETPOINTS.items():
+        for name, (key, factor) in _SETPOINTS.items():
             val = getattr(sp, name)
             if val is None:
                 continue
             if not np.isfinite(val):
                 raise InputError(f"setpoint {name} is not a finite number ({val})")
             val *= factor
-            if mode is not None and m.prm[K.P_TD_MODE] != mode:
-                if mode == MODE_RPM:  # bumpless: start the integral where the current voltage is
-                    m.prm[K.P_TD_MODE] = mode
-                m.prm[K.P_TD_MODE] = mode
+            mode = TOP_DRIVE_MODE_OF.get(key)
+            if mode is not None and m.top_drive_mode() != mode:
+                m.set_top_drive_mode(mode)
                 restart = True
-            if val == m.input_at(k, t) and m.inp[4 * k + 3] <= t:
+            if val == m.setpoint(key, t) and m.setpoint_settled(key, t):
                 continue
             if self.setpoint_ramp_s > 0 and not force_step:
-                m.set_input(k, val, t, self.setpoint_ramp_s)
+                m.set_setpoint(key, val, t, self.setpoint_ramp_s)
             else:
-                m.set_input(k, val, t, 0.0)
+                m.set_setpoint(key, val, t, 0.0)
                 restart = True
-        if sp.motor_voltage_v is None and m.prm[K.P_TD_MODE] == MODE_VOLTAGE and force_step:
-            m.set_input(K.IN_VOLT, m.steady_voltage_v, t, 0.0)
+        if sp.motor_voltage_v is None and force_step:
+            m.hold_voltage(t)
         return restart
 
     def advance(self, dt: float | None = None, setpoints: Setpoints | dict | None = None) -> dict:
@@ -152,16 +149,13 @@ class Twin:
             raise InputError(f"advance needs a positive time step, got {dt}")
         if self._apply(setpoints):
             self.solver.reinit()
-        t_hook0 = self.solver.t
-        v_hook0 = self.model.input_at(K.IN_V_HOOK, t_hook0)
+        t0 = self.solver.t
         y = self.solver.advance(dt)
-        v_hook1 = self.model.input_at(K.IN_V_HOOK, self.solver.t)
-        self.model.z_hook_m += 0.5 * (v_hook0 + v_hook1) * dt
+        self.model.end_frame(t0, self.solver.t)
         out = self.model.outputs(self.solver.t, y)
-        out["hook_position_m"] = self.model.z_hook_m  # drawworks end: integral of hook velocity, + down
+        out["hook_position_m"] = self.model.hook_position_m()
         for name, val in out.items():
             if not np.isfinite(val):
-                from drill_twin.errors import SolverError
                 raise SolverError(f"t={self.t:.6g} s: output {name} is not finite")
         out["t_s"] = self.solver.t
         self.monitor.update(self.solver.t, out["bit_rpm"], out["surface_torque_nm"], out["top_drive_rpm"],
@@ -172,7 +166,7 @@ class Twin:
     def run(self, duration_s: float, setpoints=None, callback=None) -> dict:
         """Advance in frames over duration_s; returns {name: array} of the frame outputs."""
         n = int(round(duration_s / self.frame_s))
-        rec = {name: np.empty(n) for name in ("t_s",) + OUTPUT_NAMES}
+        rec = {name: np.empty(n) for name in ("t_s",) + TWIN_OUTPUTS}
         for i in range(n):
             out = self.advance(self.frame_s, setpoints if i == 0 else None)
             for name in rec:
@@ -183,13 +177,10 @@ class Twin:
 
     # -- state -------------------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
-        return self.solver.snapshot(inp=self.model.inp.copy(), prm=self.model.prm.copy(),
-                                    z_hook=self.model.z_hook_m)
+        return self.solver.snapshot(**self.model.snapshot_extra())
 
     def restore(self, snap: Snapshot):
-        self.model.inp[:] = snap.extra["inp"]
-        self.model.prm[:] = snap.extra["prm"]
-        self.model.z_hook_m = snap.extra["z_hook"]
+        self.model.restore_extra(snap.extra)
         self.solver.restore(snap)
         self.monitor.reset()
 

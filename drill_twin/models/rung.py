@@ -1,0 +1,112 @@
+"""The rung interface: what the twin (and through it the node, replay, recording, calibration and the
+benches) needs from a dynamic string model, and the table that picks the rung from `model.fidelity`.
+
+A rung owns its state layout, its inputs and its boundary modes; the twin only sees SI setpoints by name
+(SETPOINTS), the first-order system y' = f(t, y) with its band, the outputs of drill_twin.models.outputs
+and the few numbers its indicators need. Nothing outside the rung reads its kernel arrays.
+"""
+from __future__ import annotations
+
+from typing import Callable, Protocol, runtime_checkable
+
+import numpy as np
+
+from drill_twin.errors import ConfigError
+
+SETPOINTS = ("hook_velocity_m_s", "motor_voltage_v", "speed_setpoint_rad_s", "surface_speed_rad_s")
+"""SI setpoints a rung takes (the twin converts rpm at its edge)."""
+TOP_DRIVE_MODE_OF = {"motor_voltage_v": "voltage", "speed_setpoint_rad_s": "rpm", "surface_speed_rad_s": "kinematic"}
+"""Giving one of these setpoints selects that top-drive mode."""
+
+
+@runtime_checkable
+class TwinModel(Protocol):
+    """A dynamic rung of the twin. Attributes: fidelity (name), neq (states), lband/uband (half band widths
+    of df/dy), n_el (elements), ytyp (typical |y|, set by the twin from its tolerances)."""
+
+    fidelity: str
+    neq: int
+    lband: int
+    uband: int
+    n_el: int
+    ytyp: np.ndarray
+
+    # equations
+    def rhs(self, t: float, y: np.ndarray, yd: np.ndarray) -> None:
+        """Fill yd with f(t, y)."""
+
+    def jac(self, t: float, y: np.ndarray, f: np.ndarray, jac: np.ndarray) -> None:
+        """Fill the band of jac (N, N) with df/dy at (t, y), f = f(t, y)."""
+
+    def atol_vector(self, atol: float) -> np.ndarray:
+        """Absolute tolerance per unknown from the scene's scalar atol."""
+
+    def initial_state(self) -> np.ndarray:
+        """Static equilibrium of the scene's initial condition; also sets the inputs that hold it."""
+
+    # inputs
+    def set_setpoint(self, name: str, value: float, t: float, ramp_s: float = 0.0) -> None:
+        """Setpoint `name` (SETPOINTS, SI) goes to value: a step at t, or a linear ramp over ramp_s."""
+
+    def setpoint(self, name: str, t: float) -> float:
+        """Value of setpoint `name` (SI) at time t."""
+
+    def setpoint_settled(self, name: str, t: float) -> bool:
+        """True when no ramp of `name` is still running at t."""
+
+    def top_drive_mode(self) -> str:
+        """'voltage', 'rpm' or 'kinematic'."""
+
+    def set_top_drive_mode(self, mode: str) -> None:
+        """Switch the top-drive boundary (the caller restarts the integrator)."""
+
+    def hold_voltage(self, t: float) -> None:
+        """In voltage mode, set the voltage that holds the present steady state (initial state)."""
+
+    # outputs and bookkeeping
+    def outputs(self, t: float, y: np.ndarray) -> dict:
+        """drill_twin.models.outputs.RUNG_OUTPUTS at (t, y)."""
+
+    def end_frame(self, t0: float, t1: float) -> None:
+        """Book-keeping at the end of a frame [t0, t1] (e.g. hook travel)."""
+
+    def hook_position_m(self) -> float:
+        """Block travel since the start, + down."""
+
+    def profiles(self, y: np.ndarray) -> dict:
+        """Loads along MD now (md_m, axial_force_n, torque_nm, ...)."""
+
+    def snapshot_extra(self) -> dict:
+        """Everything besides y that restore_extra needs to continue from here (inputs, modes, counters)."""
+
+    def restore_extra(self, extra: dict) -> None:
+        """Undo to a snapshot_extra()."""
+
+    # indicators
+    def indicator_periods(self) -> dict:
+        """period_s (first torsional period), stiffness_nm_rad (string torsional stiffness), smoothing_s
+        (top-to-bit wave time) and line (transmission-line stages of the surface-only estimate)."""
+
+
+def _axial_torsional(scene, **overrides):
+    from drill_twin.models.axial_torsional import AxialTorsionalModel
+
+    return AxialTorsionalModel.from_scene(scene, overrides.pop("segment_m", None), overrides.pop("bha_segment_m", None))
+
+
+def _ancf(scene, **overrides):
+    raise ConfigError("model.fidelity", "ancf: the ANCF string in the wellbore is not a twin rung yet "
+                      "(drill_twin.models.ancf_beam is the free beam; contact law: drill_twin.physics.contact); "
+                      "use axial_torsional")
+
+
+RUNGS: dict[str, Callable] = {"axial_torsional": _axial_torsional, "ancf": _ancf}
+"""model.fidelity -> builder(scene, segment_m=None, bha_segment_m=None) -> TwinModel."""
+
+
+def build_model(scene, segment_m: float | None = None, bha_segment_m: float | None = None) -> TwinModel:
+    """The rung the scene's model.fidelity names."""
+    fidelity = scene.section("model").fidelity
+    if fidelity not in RUNGS:
+        raise ConfigError("model.fidelity", f"the twin runs {', '.join(RUNGS)}, not {fidelity}")
+    return RUNGS[fidelity](scene, segment_m=segment_m, bha_segment_m=bha_segment_m)
