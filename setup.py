@@ -36,7 +36,7 @@ setup(
         "cyclonedds>=11.0.1",
     ],
     extras_require={
-        "test": ["pytest>=9.2", "torque-drag==0.1.1", "well-profile==0.8.1", "exudyn>=1.13.6"],
+        "test": ["pytest>=9.2", "torque-drag==0.1.1", "well-profile==0.8.1", "exudyn>=1.13.6", "sympy>=1.14.0"],
         "bench": ["exudyn>=1.13.6", "torque-drag==0.1.1", "well-profile==0.8.1"],
     },
     entry_points={

@@ -7,6 +7,7 @@ import pytest
 
 from drill_twin.models.ancf_beam import AncfBeam
 from drill_twin.physics import ancf_element as ae
+from drill_twin.physics import ancf_generated as gen
 from drill_twin.physics.ancf_assembly import band_to_dense
 
 GS, GW = ae.gauss_points(4)
@@ -59,7 +60,7 @@ def test_hand_written_iso_density_matches_sympy_derivation():
         x = rng.standard_normal(8)
         x[:3] += [0, 0, -1.5]
         g1, H1, g2, H2 = np.zeros(8), np.zeros((8, 8)), np.zeros(8), np.zeros((8, 8))
-        ae._hess_iso(*x, *t0, 3.0, 2.0, 1.5, 0.01, 0.02, g1, H1)
+        gen.hess_iso(*x, *t0, 3.0, 2.0, 1.5, 0.01, 0.02, g1, H1)
         H1 = np.triu(H1) + np.triu(H1, 1).T
         ae._iso_terms(x, *t0, 3.0, 2.0, 1.5, 0.01, 0.02, g2, H2, True, False, 0.0, np.zeros(6))
         assert np.abs(g1 - g2).max() <= 1e-12 * np.abs(g1).max()
@@ -87,7 +88,7 @@ def test_geometric_twist_rate_is_the_transported_frame_rotation():
     tau_fd = (frame(l + h)[0] - frame(l - h)[0]) / (2 * h) @ n
     s = np.zeros(4)
     a, b = curve_d(l, 1), curve_d(l, 2)
-    ae._strains_gen(*a, *b, 0.0, 0.0, *t0, *m0, s)
+    gen.strains_gen(*a, *b, 0.0, 0.0, *t0, *m0, s)
     assert s[1] == pytest.approx(tau_fd, rel=1e-5)
 
 

@@ -20,11 +20,11 @@ from drill_twin.physics.ancf_element import (
     element_mass,
     element_rotary,
     element_strains,
-    _rotary_point,
+    rotary_point,
 )
 from drill_twin.physics.kernel_cache import drop_stale_cache
 
-drop_stale_cache(__file__, ("ancf_element.py",))
+drop_stale_cache(__file__, ("ancf_element.py", "ancf_generated.py"))
 
 BAND = 2 * NDOF_NODE - 1  # 13: half bandwidth of a chain of 14-coordinate elements
 
@@ -153,7 +153,7 @@ def assemble_rotary(q, v, L, rho_j, node_j, t0, gs, gw, abM, tq, hv, abC):
             for qq in range(14):
                 Me[p, qq] = 0.0
                 Ce[p, qq] = 0.0
-        _rotary_point(q, v, o, poff, one, 1, toff, one, 1, t0, node_j[nd], Me, te, he, Ce, c, u, cd, bA, g, G)
+        rotary_point(q, v, o, poff, one, 1, toff, one, 1, t0, node_j[nd], Me, te, he, Ce, c, u, cd, bA, g, G)
         for p in range(3, 7):
             tq[o + p] += te[p]
             hv[o + p] += he[p]

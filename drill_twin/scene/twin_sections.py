@@ -113,4 +113,29 @@ SETPOINT_FIELDS = [
           doc="voltage mode; default the steady voltage of the initial state"),
 ]
 
-TWIN_SECTIONS = {"setpoints": SETPOINT_FIELDS, "rig": RIG_FIELDS, "bit_rock": BIT_ROCK_FIELDS, "model": MODEL_FIELDS, "solver": SOLVER_FIELDS}
+CONTACT_FIELDS = [
+    Field("stiffness", "N/m", default=1.0e7, check="positive", attr="stiffness_n_m",
+          doc="k of eq. 13 per check point (N/m^e1 when stiffness_exponent is not 1)"),
+    Field("stiffness_exponent", "dimensionless", default=1.0, check=("range", 1.0, 3.0), attr="stiffness_exponent",
+          doc="e1 of eq. 13 (1: linear spring; 1.5: Hertz)"),
+    Field("damping", "N*s/m", default=1.0e3, check="nonneg", attr="damping",
+          doc="c of eq. 13 (units N s^e2 / m^(e2 + e3) for other exponents)"),
+    Field("damping_velocity_exponent", "dimensionless", default=1.0, check=("range", 0.1, 2.0),
+          attr="damping_velocity_exponent", doc="e2 of eq. 13"),
+    Field("damping_indentation_exponent", "dimensionless", default=1.0, check=("range", 0.0, 3.0),
+          attr="damping_indentation_exponent", doc="e3 of eq. 13 (0: plain damper switched on with the contact)"),
+    Field("onset", "m", default=1.0e-5, check="positive", attr="onset_m",
+          doc="width of the smooth contact onset (softplus of the penetration)"),
+    Field("damping_velocity_scale", "m/s", default=1.0e-3, check="positive", attr="damping_velocity_scale_m_s",
+          doc="regularisation of sign(v)|v|^e2 at v = 0"),
+    Field("pipe_body_points", kind=int, default=2, check="nonneg",
+          doc="check points per element on the pipe body (Gauss points, pipe OD); tool joints and the "
+              "element ends always check with the tool-joint (or collar, stabiliser, bit) OD"),
+    Field("wellhead_lateral_stiffness", "N/m", default=1.0e8, check="nonneg", attr="wellhead_lateral_stiffness_n_m",
+          doc="lateral spring holding the top node on the hole axis"),
+]
+"""Wellbore contact of the ANCF rung (drill_twin.physics.contact, eqs. 13-15); friction coefficients come
+from the hole sections, the friction regularisation and Stribeck velocity from the model section."""
+
+TWIN_SECTIONS = {"setpoints": SETPOINT_FIELDS, "rig": RIG_FIELDS, "bit_rock": BIT_ROCK_FIELDS, "model": MODEL_FIELDS, "solver": SOLVER_FIELDS,
+                 "contact": CONTACT_FIELDS}
