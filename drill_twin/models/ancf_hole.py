@@ -1,0 +1,180 @@
+"""ANCF string dynamics inside the wellbore (paper section 2.3, M q'' + D q' + f(q) - Q(q, q') = 0) in the
+residual form IDA integrates (drill_twin.solve.residual_bdf): the beam of drill_twin.models.ancf_beam, the
+wall contact of drill_twin.physics.ancf_contact at its check points, a wellhead lateral spring and a spin
+drive on one node's twist.
+
+Unknowns are displacements from the reference configuration, u = q - q_ref, and velocities v, interleaved
+per coordinate y = [u_0, v_0, u_1, v_1, ...] so the Jacobian stays banded (half band 2 x 13 + 1 = 27).
+Absolute positions of kilometres would make rtol meaningless for millimetre lateral motion; u keeps it.
+
+    res[2j]     = u_j' - v_j
+    res[2j + 1] = (M v')_j + (D v)_j + f_int,j(q) - Q_j(q, v)        (held coordinates: v_j = 0)
+
+This is the dynamic core of the ANCF rung; the rig boundaries of the twin (hook via drill line, top drive
+eqs. 16-17, bit-rock eqs. 18-19) are not on it yet: the spin drive is a kinematic stand-in (a torsional
+spring-damper to the commanded angle) and the axial load is whatever the beam's holds and loads give.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from drill_twin.physics import ancf_contact as AC
+from drill_twin.physics.ancf_assembly import BAND, band_matvec
+
+HALF_BAND = 2 * BAND + 1
+
+
+class AncfInHole:
+    """beam: AncfBeam (loads, holds, damping set); cp: check points (physics.ancf_contact.check_point_table);
+    axis: (points, unit directions, lengths) of the hole-axis polyline (physics.contact.hole_axis_polyline);
+    contact_prm: physics.contact parameter vector. wellhead: (node, lateral stiffness N/m) pulling that node
+    to the hole axis; drive: (node, stiffness N m/rad, damping N m s/rad, speed rad/s) on that node's twist."""
+
+    def __init__(self, beam, cp, axis, contact_prm, *, wellhead=None, drive=None):
+        self.beam = beam
+        self.n = beam.n
+        self.neq = 2 * self.n
+        self.lband = self.uband = HALF_BAND
+        self.cp = np.ascontiguousarray(cp, dtype=float)
+        self.pts, self.dirs, self.lens = (np.ascontiguousarray(a, dtype=float) for a in axis)
+        self.prm = np.ascontiguousarray(contact_prm, dtype=float)
+        self.seg = np.zeros(self.cp.shape[0], dtype=np.int64)
+        self._init_segments()
+        self.M = beam.mass_band()
+        self.D = beam.damping_band()
+        self.wellhead = wellhead
+        self.drive = drive
+        self.fixed = beam.fixed.copy()
+        npt = self.cp.shape[0]
+        self.fn = np.zeros(npt)
+        self.delta = np.zeros(npt)
+        self.torque = np.zeros(npt)
+        self._q = np.empty(self.n)
+        self._v = np.empty(self.n)
+        self._a = np.empty(self.n)
+        self._Q = np.empty(self.n)
+        self._f = np.empty(self.n)
+        self._Mv = np.empty(self.n)
+        self._Dv = np.empty(self.n)
+        self._abK = np.empty((2 * BAND + 1, self.n))
+        self._abC = np.empty((2 * BAND + 1, self.n))
+
+    def _init_segments(self):
+        """Each check point's hole-axis segment from its reference position (then tracked in the kernel)."""
+        from drill_twin.physics.ancf_element import hermite
+
+        N, dN, ddN = np.empty(4), np.empty(4), np.empty(4)
+        q = self.beam.q_ref
+        for p, row in enumerate(self.cp):
+            e, s = int(row[AC.CP_ELEM]), row[AC.CP_S]
+            hermite(s, self.beam.L[e], N, dN, ddN)
+            o = 7 * e
+            x = N[0] * q[o:o + 3] + N[1] * q[o + 4:o + 7] + N[2] * q[o + 7:o + 10] + N[3] * q[o + 11:o + 14]
+            d = []
+            for k in range(self.dirs.shape[0]):
+                sc = np.clip((x - self.pts[k]) @ self.dirs[k], 0.0, self.lens[k])
+                d.append(np.linalg.norm(x - self.pts[k] - sc * self.dirs[k]))
+            self.seg[p] = int(np.argmin(d))
+
+    # -- state ----------------------------------------------------------------------------------------
+    def split(self, y):
+        """(q, v) of a state vector."""
+        return self.beam.q_ref + y[0::2], y[1::2]
+
+    def state(self, q, v) -> np.ndarray:
+        y = np.empty(self.neq)
+        y[0::2] = np.asarray(q, float) - self.beam.q_ref
+        y[1::2] = v
+        return y
+
+    def _forces(self, t, q, v, want_jac):
+        """Net force f_int + D v - Q (Q: loads, contact, wellhead, drive) in self._f; with want_jac the band
+        of d/dq in self._abK (stiffness incl. contact) and of d/dv in self._abC (damping incl. contact)."""
+        b = self.beam
+        f = self._f
+        if want_jac:
+            fi, abK = b.internal_force_jacobian(q)
+            f[:] = fi
+            self._abK[:] = abK
+        else:
+            b.internal_force(q, out=f)
+        f -= b.external_force(q)
+        band_matvec(self.D, v, self._Dv)
+        f += self._Dv
+        Q = self._Q
+        Q[:] = 0.0
+        if want_jac:
+            self._abC[:] = self.D
+        else:
+            self._abK[:] = 0.0
+            self._abC[:] = 0.0
+        AC.assemble_contact(q, v, b.L, self.cp, self.seg, self.pts, self.dirs, self.lens, self.prm, Q,
+                            self._abK, self._abC, want_jac, self.fn, self.delta, self.torque)
+        f -= Q
+        if self.wellhead is not None:
+            node, k = self.wellhead
+            o = 7 * node
+            a, t_ax = self.pts[0], self.dirs[0]
+            P = np.eye(3) - np.outer(t_ax, t_ax)
+            f[o:o + 3] += k * (P @ (q[o:o + 3] - a))
+            if want_jac:
+                for i in range(3):
+                    for j in range(3):
+                        self._abK[BAND + i - j, o + j] += k * P[i, j]
+        if self.drive is not None:
+            node, kd, cd, w = self.drive
+            o = 7 * node + 3
+            f[o] -= kd * (w * t - q[o]) + cd * (w - v[o])
+            if want_jac:
+                self._abK[BAND, o] += kd
+                self._abC[BAND, o] += cd
+
+    # -- residual form ---------------------------------------------------------------------------------
+    def residual(self, t, y, yp, res):
+        q, v = self.split(y)
+        self._forces(t, q, v, False)
+        band_matvec(self.M, np.ascontiguousarray(yp[1::2]), self._Mv)
+        r = self._Mv + self._f
+        r[self.fixed] = v[self.fixed]
+        res[0::2] = yp[0::2] - v
+        res[1::2] = r
+
+    def jacobian(self, t, y, yp, cj, J):
+        """J = dres/dy + cj dres/dyp in the band of a dense (2n, 2n) array."""
+        q, v = self.split(y)
+        self._forces(t, q, v, True)
+        n = self.n
+        idx = np.arange(n)
+        J[2 * idx, 2 * idx] = cj
+        J[2 * idx, 2 * idx + 1] = -1.0
+        K, C, M = self._abK, self._abC, self.M
+        for j in range(n):
+            lo, hi = max(0, j - BAND), min(n, j + BAND + 1)
+            rows = np.arange(lo, hi)
+            J[2 * rows + 1, 2 * j] = K[BAND + rows - j, j]
+            J[2 * rows + 1, 2 * j + 1] = cj * M[BAND + rows - j, j] + C[BAND + rows - j, j]
+        for j in np.flatnonzero(self.fixed):
+            lo, hi = max(0, 2 * j + 1 - HALF_BAND), min(2 * n, 2 * j + 2 + HALF_BAND)
+            J[2 * j + 1, lo:hi] = 0.0
+            J[2 * j + 1, 2 * j + 1] = 1.0
+
+    def consistent_yp(self, t, y) -> np.ndarray:
+        """y' with u' = v and M v' = Q - f (held coordinates at rest)."""
+        q, v = self.split(y)
+        self._forces(t, q, v, False)
+        rhs = -self._f
+        free = ~self.fixed
+        Mf = self.beam.mass_dense()[np.ix_(free, free)]
+        acc = np.zeros(self.n)
+        acc[free] = scipy.linalg.solve(Mf, rhs[free], assume_a="pos")
+        yp = np.empty(self.neq)
+        yp[0::2] = v
+        yp[1::2] = acc
+        return yp
+
+    def contact_state(self, y):
+        """(normal force, penetration, torque) per check point at y."""
+        q, v = self.split(y)
+        self._forces(0.0, q, v, False)
+        return self.fn.copy(), self.delta.copy(), self.torque.copy()

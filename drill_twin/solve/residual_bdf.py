@@ -1,0 +1,103 @@
+"""Incremental IDA (scikit-sundae) on an implicit residual F(t, y, y') = 0 with a band Jacobian
+dF/dy + cj dF/dy': the paper's DAE/BDF form (section 2.3) for models with a mass matrix, such as the ANCF
+string (M v' + f(q, v) = Q). Same stepping interface as drill_twin.solve.bdf.BDFIntegrator (advance,
+reinit, snapshot/restore, stats), so a rung may bring either.
+
+Knows nothing about drilling.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from drill_twin.errors import SolverError
+from drill_twin.solve.bdf import Snapshot
+
+
+class ResidualBDF:
+    """Variable-order, variable-step BDF (IDA) on resfn(t, y, yp, res) with jacfn(t, y, yp, cj, J) filling the
+    band of a dense (N, N) J with dF/dy + cj dF/dyp (None: IDA's difference quotients). yp0: a consistent
+    initial derivative (the caller's; IDA does not correct it)."""
+
+    def __init__(self, resfn, y0, yp0, t0: float = 0.0, *, lband: int, uband: int, jacfn=None, rtol: float = 1e-4,
+                 atol=1e-6, max_order: int = 5, max_step: float = 0.0, first_step: float = 0.0,
+                 max_num_steps: int = 100_000, exact_frames: bool = False):
+        import sksundae as sun
+
+        self.n = int(np.asarray(y0).shape[0])
+        self.exact_frames = exact_frames
+        self._steps = 0
+        self.n_reinit = 0
+        self.n_advance = 0
+        self._nfev_base = 0
+        self._njev_base = 0
+        self._last = None
+
+        def counter(t, y, yp, events):
+            self._steps += 1
+            events[0] = 1.0
+        counter.terminal = [False]
+        counter.direction = [0]
+        opts = dict(rtol=rtol, atol=atol, linsolver="band", lband=int(lband), uband=int(uband), max_order=int(max_order),
+                    max_step=max_step, first_step=first_step, max_num_steps=max_num_steps, eventsfn=counter, num_events=1)
+        if jacfn is not None:
+            def jac(t, y, yp, res, cj, JJ):
+                jacfn(t, y, yp, cj, JJ)
+            opts["jacfn"] = jac
+        self._solver = sun.ida.IDA(resfn, **opts)
+        self._init(float(t0), np.asarray(y0, float), np.asarray(yp0, float))
+        self.n_reinit = 0
+
+    def _init(self, t, y, yp):
+        if self._last is not None:
+            self._nfev_base += int(self._last.nfev)
+            self._njev_base += int(self._last.njev)
+        res = self._solver.init_step(t, y, yp)
+        if not res.success:
+            raise SolverError(f"t={t:.6g} s: initialisation failed: {res.message}")
+        self._last = res
+        self.t = float(t)
+        self.y = np.array(y, dtype=float)
+        self.yp = np.array(yp, dtype=float)
+
+    def reinit(self, t: float | None = None, y=None, yp=None):
+        """Restart the history at (t, y, yp) (defaults: the current state)."""
+        self._init(self.t if t is None else t, self.y if y is None else np.asarray(y, float),
+                   self.yp if yp is None else np.asarray(yp, float))
+        self.n_reinit += 1
+
+    def snapshot(self, **extra) -> Snapshot:
+        return Snapshot(self.t, np.concatenate([self.y, self.yp]), dict(extra))
+
+    def restore(self, snap: Snapshot):
+        self.reinit(snap.t, snap.y[:self.n], snap.y[self.n:])
+
+    def advance_to(self, t_out: float, tstop: float | None = None) -> np.ndarray:
+        if t_out <= self.t:
+            return self.y
+        if tstop is None and self.exact_frames:
+            tstop = t_out
+        try:
+            res = self._solver.step(t_out, "normal", tstop)
+        except Exception as exc:  # a Python error inside a callback
+            raise SolverError(f"t={self.t:.6g} s: {type(exc).__name__}: {exc}") from None
+        self.n_advance += 1
+        self._last = res
+        if not res.success:
+            raise SolverError(f"t={float(res.t):.6g} s: IDA flag {res.status}: {res.message}")
+        y = np.asarray(res.y)
+        if not np.all(np.isfinite(y)):
+            raise SolverError(f"t={float(res.t):.6g} s: the state became NaN or infinite")
+        self.t = float(res.t)
+        self.y = np.array(y)
+        self.yp = np.array(res.yp)
+        return self.y
+
+    def advance(self, dt: float, tstop: float | None = None) -> np.ndarray:
+        return self.advance_to(self.t + dt, tstop)
+
+    @property
+    def stats(self) -> dict:
+        nfev = self._nfev_base + (int(self._last.nfev) if self._last is not None else 0)
+        njev = self._njev_base + (int(self._last.njev) if self._last is not None else 0)
+        return {"steps": max(self._steps - self.n_advance, 0), "rhs_evals": nfev, "jac_evals": njev,
+                "reinits": self.n_reinit, "advances": self.n_advance}
