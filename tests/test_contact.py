@@ -269,3 +269,31 @@ def test_scene_contact_section_and_check_points_from_the_string():
     assert np.allclose(nodes[:, AC.CP_MUK], segs.friction)
     # different radii really occur (tool joints bigger than the body; more than one hole section)
     assert np.any(segs.contact_radius_m > segs.od_m / 2) and len(np.unique(segs.hole_diameter_m)) > 1
+
+
+def test_rotor_rolling_in_a_stator_whirls_backward_at_r_over_c_omega():
+    """A rotor of radius r spun at Omega inside a stator of clearance c = R - r, pressed on the wall by its
+    own whirl, rolls without slip (friction high): backward whirl at (r / c) Omega (Jansen 1991; Vlajic et
+    al. 2014). No gravity (vertical rotor); a push along the wall against the spin starts it (a forward push
+    decays: friction then brakes the whirl until the wall lets go)."""
+    from scipy.integrate import solve_ivp
+
+    t_ax, a = np.array([0.0, 0.0, 1.0]), np.zeros(3)
+    R, r, m, omega, mu = 0.108, 0.0635, 30.0, 6.0, 0.6
+    c = R - r
+    prm = C.contact_parameters(5.0e6, damping=1.0e3, onset_m=1e-6, friction_regularisation_m_s=1e-3)
+
+    def rhs(_, z):
+        x, v = np.array([z[0], z[1], 0.0]), np.array([z[2], z[3], 0.0])
+        res = C.point_contact_py(x, v, omega, a, t_ax, R, r, mu, mu, prm, want_jac=False)
+        f = res["F"][:2] - 5.0 * v[:2]  # light fluid damping
+        return np.concatenate([z[2:], f / m])
+
+    sol = solve_ivp(rhs, (0.0, 6.0), [c, 0.0, 0.0, -0.2], method="LSODA", rtol=1e-8, atol=1e-10, dense_output=True)
+    t = np.linspace(2.0, 6.0, 4001)
+    x, y = sol.sol(t)[:2]
+    phase = np.unwrap(np.arctan2(y, x))
+    whirl = np.polyfit(t, phase, 1)[0]
+    assert np.hypot(x, y).min() > c  # on the wall all along
+    assert whirl < 0  # backward: against the spin (Omega > 0 about +z)
+    assert -whirl == pytest.approx(r / c * omega, rel=2e-3)  # the issue asks 2 %; measured 0.05 %
