@@ -148,3 +148,15 @@ def test_messages_and_bags_use_the_output_table():
     assert set(O.TWIN_OUTPUTS) >= set(M.STATE_OUTPUTS) | set(M.SCALAR_OUTPUTS.values())
     d = M.drill_state_fields({**dict.fromkeys(O.TWIN_OUTPUTS, 1.0), "rop_m_h": 3.6}, "axial_torsional")
     assert d["rop_m_s"] == pytest.approx(1e-3) and set(d) <= set(fields)
+
+
+@pytest.mark.parametrize("method", ["cvode", "ida"])
+def test_max_bdf_order_reaches_the_integrator(method):
+    """solver.max_order is honoured by CVODE and IDA: capped at 1 (backward Euler, first order) the same
+    tolerance costs many more steps than at 5."""
+    steps = {}
+    for order in (1, 5):
+        twin = Twin(Pendulum(), rtol=1e-6, atol=1e-9, method=method, max_order=order, window_s=2.0)
+        twin.run(0.5, {"surface_rpm": 60.0})
+        steps[order] = twin.stats["steps"]
+    assert steps[1] > 5 * steps[5]

@@ -15,7 +15,7 @@ from drill_twin.twin.indicators import StickSlipMonitor
 
 RAD_S_TO_RPM = 30.0 / np.pi
 SETPOINT_NAMES = ("hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm")
-# twin setpoint -> (rung setpoint, drill_twin.models.rung.SETPOINTS, factor to SI)
+# twin setpoint -> (rung setpoint name, one of drill_twin.models.rung.SETPOINTS; factor to SI)
 _SETPOINTS = {
     "hook_velocity_m_s": ("hook_velocity_m_s", 1.0),
     "motor_voltage_v": ("motor_voltage_v", 1.0),
