@@ -136,7 +136,7 @@ def markdown(r: dict) -> str:
              "|---|---|---|---|---|---|---|---|---|"]
     for x in r["rows"]:
         lines.append(f"| {x['rung']} | {x['case']} | {x['max_order']} | {x['rtol']:.0e} | {x['steps']} | "
-                     f"{x['rhs_evals']} | {x['jac_evals']} | {x['rtf']:.2f} | {x['err_pct']:.4f} |")
+                     f"{x['rhs_evals']} | {x['jac_evals']} | {x['rtf']:.2f} | {x['err_pct']:.2e} |")
     lines += ["", "Fastest maximum order per rung: " + ", ".join(f"{k} {v}" for k, v in r["fastest_order"].items())]
     return "\n".join(lines) + "\n"
 

@@ -72,7 +72,9 @@ COMPONENT_FIELDS = [
 
 FLUID_FIELDS = [
     Field("density", "kg/m^3", default=1000.0, check="nonneg", attr="density_kg_m3", doc="mud density"),
-    Field("added_mass_coefficient", "dimensionless", default=1.0, check="nonneg", attr="added_mass_coefficient"),
+    Field("added_mass_coefficient", "dimensionless", default=1.0, check="nonneg", attr="added_mass_coefficient",
+          doc="fluid mass moving with the pipe laterally, per displaced mud mass: for lateral motion only "
+              "(the ANCF rung); the axial-torsional rung has no lateral motion and does not use it"),
 ]
 
 OPERATION_FIELDS = [
