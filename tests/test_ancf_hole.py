@@ -38,6 +38,7 @@ def _run(model, y0, t_end, rtol=1e-6):
     return solver
 
 
+@pytest.mark.slow
 def test_rotating_ancf_pipe_climbs_to_atan_mu():
     mu, w = 0.3, 6.0
     beam, cp, axis = _pipe(3, 2.0, (0.0, 0.0, -1.0), mu)
@@ -59,6 +60,7 @@ def test_rotating_ancf_pipe_climbs_to_atan_mu():
     assert solver.stats["steps"] > 0
 
 
+@pytest.mark.slow
 def test_ancf_pipe_in_an_inclined_hole_settles_on_the_low_side_with_its_lateral_weight():
     inc = np.radians(60.0)
     n_el, L = 24, 1.0

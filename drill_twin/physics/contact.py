@@ -245,7 +245,11 @@ def point_contact_py(x, v, w, a, t, R, rc, mu_k, mu_s, prm, want_jac=True) -> di
 
 def hole_axis_polyline(path, md_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hole axis as a polyline through the well path at md_m: (points (n, 3), unit directions of the
-    n - 1 segments, segment lengths). Any drill_twin.well.WellPath-like object with position(md)."""
+    n - 1 segments, segment lengths). Any drill_twin.well.WellPath-like object with position(md).
+
+    A chord of length l in a bend of radius R_b sits l^2 / (8 R_b) inside the arc: 0.22 mm for 1 m chords
+    at 3 deg/30 m, ten times a typical penetration N/k. Space the points so that this sag stays well below
+    the penetrations that matter (0.25 m: 14 um at 3 deg/30 m)."""
     md = np.asarray(md_m, float)
     pts = np.asarray(path.position(md), float)
     d = np.diff(pts, axis=0)
