@@ -13,7 +13,7 @@ import numpy as np
 
 from drill_twin.errors import ConfigError
 from drill_twin.physics import axial_torsional as K
-from drill_twin.physics.bit_rock import tob
+from drill_twin.physics import friction_laws as FL
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import MODE_LINE
 from drill_twin.physics.top_drive import MODE_KINEMATIC, MODE_RPM, MODE_VOLTAGE
@@ -69,6 +69,17 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
     p[K.P_W_REF] = br.velocity_scale_rad_s
     p[K.P_A1] = br.a1
     p[K.P_A2] = br.a2
+    try:
+        p[K.P_BIT_LAW] = FL.law_code(br.friction_law)
+    except KeyError as exc:
+        raise ConfigError("bit_rock.friction_law", exc.args[0]) from None
+    p[K.P_MU_S] = br.mu_s
+    p[K.P_MU_K] = br.mu_k
+    if br.friction_law == "karnopp" and br.mu_s < br.mu_k:
+        raise ConfigError("bit_rock.mu_s", f"static friction {br.mu_s:g} is below the kinetic mu_k {br.mu_k:g}")
+    p[K.P_W_STRIBECK] = br.stribeck_velocity_rad_s
+    p[K.P_W_STICK] = br.stick_velocity_rad_s
+    p[K.P_TAU_STICK] = br.stick_time_s
     p[K.P_K_ROP] = br.rop_coefficient_m_n if br.rop_law == "depth_of_cut" else 0.0
     p[K.P_WOB0] = br.wob_threshold_n
     p[K.P_W_EPS] = 0.05
@@ -199,7 +210,9 @@ class AxialTorsionalModel:
         node_tq = ft + nd[:, K.N_CT] * w
         tq_bit = 0.0
         if wob > 0 and p[K.P_BIT_ON]:
-            tq_bit = float(tob(wob, w, p[K.P_R_BIT], p[K.P_MU_D], p[K.P_W_REF], p[K.P_A1], p[K.P_A2]))
+            # steady rotation: the sliding torque (t_app only matters to a law holding a stuck bit: at
+            # rest with no twist it applies none)
+            tq_bit = float(FL.bit_friction_call(wob, w, 0.0, nd[n, K.N_J], p))
         torque = np.cumsum(node_tq[::-1])[::-1][1:] + tq_bit  # drilling-sense torque in element e
         y[base + 3] = -torque / el[:, K.E_KT]
         y[K.TOP + K.NODE * np.arange(n + 1) + 1] = w

@@ -31,7 +31,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drill_twin.physics.bit_rock import lobe_profile, rop, tob, wob_static
+from drill_twin.physics.bit_rock import lobe_profile, rop, wob_static
+from drill_twin.physics.friction_laws import (N_SLOTS, P_BIT_LAW, P_MU_K, P_MU_S, P_TAU_STICK,  # noqa: F401
+                                              P_W_STICK, P_W_STRIBECK, bit_friction)
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import line_force
 from drill_twin.physics.kernel_cache import drop_stale_cache
@@ -41,7 +43,7 @@ from drill_twin.physics.top_drive import MODE_RPM as TD_RPM
 from drill_twin.physics.top_drive import current_rate, integral_rate, limited_voltage, pi_voltage, quill_torque
 
 
-drop_stale_cache(__file__, ("bit_rock.py", "hoist.py", "top_drive.py", "smooth.py"))
+drop_stale_cache(__file__, ("bit_rock.py", "friction_laws.py", "hoist.py", "top_drive.py", "smooth.py"))
 
 # --- node property columns (nodes array, shape (n+1, N_COLS)) ---
 N_M = 0  # axial mass, kg (node 0 includes the block, fluid added mass included)
@@ -102,7 +104,8 @@ P_LIM_SMOOTH = 32  # corner width of the smooth current limit, fraction of (R + 
 P_TAU_LIM = 33  # time constant of the current-limit loop, s
 P_CONTACT_LIVE = 34  # 1: N_i from the live axial force; 0: frozen at N_FN
 P_FN_EPS = 35  # smoothing of |F d + W| near zero, N
-P_COLS = 36
+# P_BIT_LAW .. P_TAU_STICK = 36 .. 41: the bit friction law and its parameters (physics.friction_laws)
+P_COLS = N_SLOTS
 # --- inputs (inp): 4 inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
 IN_V_HOOK = 0
 IN_VOLT = 1
@@ -296,6 +299,8 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
             relax = 1.0 - (c * c + s * s)
             yd[bit + 2] = -nl * w * s + relax * c
             yd[bit + 3] = nl * w * c + relax * s
+            # torque the rest of the system applies to the bit node (for laws that hold a stuck bit)
+            t_app = tsum if n > 0 else nodes[0, N_J] * yd[b + 1]
             if prm[P_BIT_ON] != 0.0:
                 prof = lobe_profile(c, s)
                 wst = wob_static(gap, prof, prm[P_K_C], prm[P_S0], prm[P_EPS_C])
@@ -304,7 +309,7 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
                 wob = wst
                 if prm[P_C_C] != 0.0:
                     wob = max(wst + prm[P_C_C] * dgap * sigmoid(gap - prm[P_S0] * prof, prm[P_EPS_C]), 0.0)
-                tq_bit = tob(wob, w, prm[P_R_BIT], prm[P_MU_D], prm[P_W_REF], prm[P_A1], prm[P_A2])
+                tq_bit = bit_friction(wob, w, t_app, nodes[n, N_J], prm)
             else:
                 dgap = v
             yd[bit + 4] = dgap

@@ -60,6 +60,21 @@ BIT_ROCK_FIELDS = [
     Field("a2", "dimensionless", default=2.2, check="nonneg", attr="a2"),
     Field("velocity_scale", "rad/s", default=1.0, check="positive", attr="velocity_scale_rad_s",
           doc="unit of w in eq. 19 (the paper: 1 rad/s)"),
+    Field("friction_law", kind=str, default="eq19",
+          doc="bit friction law by name (drill_twin/physics/friction_laws.py): eq19 = the paper's eq. 19 "
+              "(mu_d, a1, a2, velocity_scale; no torque at rest, a stuck bit creeps); karnopp = static mu_s "
+              "and kinetic mu_k with a Stribeck decay over stribeck_velocity, holds a stopped bit while the "
+              "applied torque is below WOB r_b mu_s"),
+    Field("mu_s", "dimensionless", default=0.2, check="nonneg", attr="mu_s",
+          doc="static bit friction coefficient (karnopp): holding torque WOB r_b mu_s"),
+    Field("mu_k", "dimensionless", default=0.1, check="nonneg", attr="mu_k",
+          doc="kinetic bit friction coefficient (karnopp), reached well above stribeck_velocity"),
+    Field("stribeck_velocity", "rad/s", default=1.0, check="positive", attr="stribeck_velocity_rad_s",
+          doc="bit speed over which the friction decays from mu_s to mu_k (karnopp)"),
+    Field("stick_velocity", "rad/s", default=0.01, check="positive", attr="stick_velocity_rad_s",
+          doc="width of the stick band (karnopp): below it the bit is held, above it slides"),
+    Field("stick_time", "s", default=1.0e-3, check="positive", attr="stick_time_s",
+          doc="time constant with which a stuck bit is brought to rest and held (karnopp)"),
     Field("rop_law", kind=str, default="depth_of_cut", check=("choice", ROP_LAWS)),
     Field("rop_coefficient", "m/N", default=5.0e-8, check="nonneg", attr="rop_coefficient_m_n",
           doc="depth of cut per revolution per newton of WOB above the threshold"),

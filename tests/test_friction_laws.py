@@ -1,0 +1,112 @@
+"""Bit friction laws by name: the table is dispatched, the paper's eq. 19 is unchanged, and the karnopp law
+really sticks: a torsional pendulum (bit inertia on a shaft whose top turns slowly) holds while the wound-up
+torque is below the static limit, breaks away at it, and slides at the kinetic torque, against the closed
+form of the spring-mass stick-slip oscillator."""
+import numpy as np
+import pytest
+
+from drill_twin.errors import ConfigError
+from drill_twin.models.axial_torsional import AxialTorsionalModel, InitialCondition, default_prm
+from drill_twin.physics import axial_torsional as K
+from drill_twin.physics import friction_laws as FL
+from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KIN
+from drill_twin.physics.top_drive import MODE_KINEMATIC as TD_KIN
+
+
+def test_slots_agree_with_the_kernel_and_every_law_is_dispatched():
+    assert (FL.P_R_BIT, FL.P_MU_D, FL.P_W_REF, FL.P_A1, FL.P_A2) == (K.P_R_BIT, K.P_MU_D, K.P_W_REF, K.P_A1, K.P_A2)
+    assert K.P_COLS == FL.N_SLOTS
+    p = default_prm()
+    p[K.P_MU_S], p[K.P_MU_K], p[K.P_W_STRIBECK], p[K.P_W_STICK], p[K.P_TAU_STICK] = 0.3, 0.1, 0.5, 0.01, 1e-3
+    for name, law in FL.BIT_FRICTION_LAWS.items():
+        p[K.P_BIT_LAW] = FL.law_code(name)
+        for w, t_app in ((0.0, 50.0), (0.003, -20.0), (2.0, 10.0), (-1.0, 0.0)):
+            assert FL.bit_friction_call(1e4, w, t_app, 2.0, p) == law.py_func(1e4, w, t_app, 2.0, p), name
+    with pytest.raises(KeyError, match="known: eq19, karnopp"):
+        FL.law_code("lugre")
+
+
+def test_eq19_is_the_paper_formula():
+    p = default_prm()
+    p[K.P_BIT_LAW] = FL.law_code("eq19")
+    r, mu, a1, a2, wr = p[K.P_R_BIT], p[K.P_MU_D], p[K.P_A1], p[K.P_A2], p[K.P_W_REF]
+    for w in (0.0, 0.3, 1.0, 6.0):
+        x = w / wr
+        assert FL.bit_friction_call(1e5, w, 123.0, 1.0, p) == pytest.approx(
+            1e5 * r * mu * (np.tanh(x) + a1 * x / (1 + a2 * x * x)), rel=1e-14)
+
+
+def test_unknown_law_is_a_config_error():
+    import yaml
+
+    from drill_twin.scene import scene_from_dict
+    from drill_twin.twin import Twin
+    from tests.test_twin_core import SCENES
+
+    raw = yaml.safe_load((SCENES / "ritto_testrig.yaml").read_text())
+    raw["bit_rock"]["friction_law"] = "lugre"
+    with pytest.raises(ConfigError, match="bit_rock.friction_law.*known: eq19, karnopp"):
+        Twin.from_scene(scene_from_dict(raw))
+
+
+# torsional pendulum: shaft stiffness k, bit inertia J, WOB W on radius r, top turning at OMEGA
+K_T, J_BIT, WOB, R_B, MU_S, MU_K = 400.0, 2.0, 1.0e4, 0.1, 0.3, 0.1
+OMEGA = 0.2  # rad/s at the top
+
+
+def pendulum(w_stribeck=1e-3):
+    from drill_twin.twin import Twin
+    from drill_twin.twin.twin import Setpoints
+
+    nodes = np.zeros((2, K.N_COLS))
+    nodes[:, K.N_M] = 10.0
+    p = default_prm()
+    nodes[0, K.N_J] = 1.0 + p[K.P_J_TD]
+    nodes[1, K.N_J] = J_BIT
+    nodes[:, K.N_R] = 0.05
+    elems = np.zeros((1, K.E_COLS))
+    elems[0, K.E_KA] = 1e8
+    elems[0, K.E_KT] = K_T
+    elems[0, K.E_L] = 1.0
+    p[K.P_HOIST_MODE] = HOIST_KIN
+    p[K.P_TD_MODE] = TD_KIN
+    p[K.P_TAU_KIN] = 1e-3
+    p[K.P_K_ROP] = 0.0
+    p[K.P_R_BIT] = R_B
+    p[K.P_BIT_LAW] = FL.law_code("karnopp")
+    p[K.P_MU_S], p[K.P_MU_K], p[K.P_W_STRIBECK] = MU_S, MU_K, w_stribeck
+    p[K.P_W_STICK], p[K.P_TAU_STICK] = 0.005, 1e-3
+    m = AxialTorsionalModel(nodes, elems, p, np.array([0.0, 1.0]), initial=InitialCondition(wob_n=WOB))
+    return Twin(m, rtol=1e-7, atol=1e-9, frame_s=0.005,
+                initial_setpoints=Setpoints(hook_velocity_m_s=0.0, surface_rpm=OMEGA * 30 / np.pi))
+
+
+@pytest.mark.slow
+def test_pendulum_holds_below_static_limit_breaks_away_at_it_slides_at_kinetic():
+    """Closed forms: stuck, the bit torque is the shaft's k Omega t (the top turned Omega t); breakaway at
+    t_b = T_s / (k Omega); sliding at T_k the bit is a free oscillator about the kinetic twist, so its
+    speed peaks at Omega + (T_s - T_k) / sqrt(k J) after a quarter period pi/2 sqrt(J/k) and it sticks
+    again with the torque 2 T_k - T_s (undamped)."""
+    twin = pendulum()
+    t_s, t_k = WOB * R_B * MU_S, WOB * R_B * MU_K
+    t_b = t_s / (K_T * OMEGA)  # 3.75 s
+    rec = twin.run(t_b + 1.5)
+    t, w, tq = rec["t_s"], rec["bit_rpm"] * np.pi / 30, rec["bit_torque_nm"]
+    held = (t > 0.05) & (t < 0.97 * t_b)
+    # at rest, not creeping (eq. 19 would creep at T / slope): exactly while the softplus corner of the
+    # clip (0.2 % of T_s wide) is 30 widths away; closer, within the corner's deficit (the law's tolerance)
+    assert np.max(np.abs(w[held & (t < 0.93 * t_b)])) < 1e-9
+    assert np.max(np.abs(w[held])) < 1e-6
+    # the kinematic top follows Omega with the 1 ms tracking lag: it has turned Omega (t - 1 ms)
+    np.testing.assert_allclose(tq[held], K_T * OMEGA * (t[held] - 1e-3), rtol=2e-3, atol=1e-3)
+    moving = np.flatnonzero(w > 0.05)
+    assert t[moving[0]] == pytest.approx(t_b, rel=0.01)  # breaks away at the static limit
+    wn = np.sqrt(K_T / J_BIT)
+    w_peak = OMEGA + (t_s - t_k) / np.sqrt(K_T * J_BIT)
+    slip = (t > t[moving[0]]) & (t < t[moving[0]] + np.pi / wn * 0.9)
+    assert w[slip].max() == pytest.approx(w_peak, rel=0.02)
+    fast = slip & (w > 0.1)
+    np.testing.assert_allclose(tq[fast], t_k, rtol=0.01)  # slides at the kinetic torque
+    again = (t > t[moving[0]] + 1.2 * np.pi / wn)
+    assert np.max(np.abs(w[again])) < 1e-4  # stuck again
+    assert np.median(tq[again][:20]) == pytest.approx(2 * t_k - t_s + K_T * OMEGA * 0.0, abs=0.05 * t_s)
