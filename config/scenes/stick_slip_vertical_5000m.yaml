@@ -1,7 +1,10 @@
 # Vertical 5000 m well drilled with a PDC-like bit at low RPM and high WOB: the velocity-weakening bit
-# torque (eq. 19) against a stiff top-drive speed controller drives a torsional stick-slip limit cycle
-# near the first torsional period of the string with its BHA (about 6-7 s here). Bench scene of
-# `drill-twin bench twin`. Dimensions: a common 8.5 in hole set-up (the paper gives none).
+# torque against a stiff top-drive speed controller drives a torsional stick-slip limit cycle near the
+# first torsional period of the string with its BHA (7.4 s here; the cycle 7.7 s). The bit friction law
+# is `karnopp` (static mu_s 0.23, kinetic mu_k 0.06, Stribeck decay over 6 rad/s: about eq. 19's peak
+# and its value at 60 rpm with mu_d 0.06), so the bit really stops and holds for about a third of each
+# cycle; `friction_law: eq19` gives the paper's regularised law, whose bit only slows to about 1.4 rpm.
+# Bench scene of `drill-twin bench twin`. Dimensions: a common 8.5 in hole set-up (the paper gives none).
 name: stick_slip_vertical_5000m
 well:
   profile: vertical
@@ -25,7 +28,11 @@ rig:
   top_drive_mode: rpm
   torque_limit: 60 kN*m        # drive current limit at the quill, ~1000 hp top drive (never reached here)
 bit_rock:
-  mu_d: 0.06
+  friction_law: karnopp
+  mu_s: 0.23
+  mu_k: 0.06
+  stribeck_velocity: 6 rad/s
+  mu_d: 0.06                   # eq. 19 (friction_law: eq19)
   lobes: 3
   lobe_amplitude: 0 mm
   rop_law: depth_of_cut

@@ -71,7 +71,7 @@ BIT_ROCK_FIELDS = [
           doc="kinetic bit friction coefficient (karnopp), reached well above stribeck_velocity"),
     Field("stribeck_velocity", "rad/s", default=1.0, check="positive", attr="stribeck_velocity_rad_s",
           doc="bit speed over which the friction decays from mu_s to mu_k (karnopp)"),
-    Field("stick_velocity", "rad/s", default=0.01, check="positive", attr="stick_velocity_rad_s",
+    Field("stick_velocity", "rad/s", default=0.05, check="positive", attr="stick_velocity_rad_s",
           doc="width of the stick band (karnopp): below it the bit is held, above it slides"),
     Field("stick_time", "s", default=1.0e-3, check="positive", attr="stick_time_s",
           doc="time constant with which a stuck bit is brought to rest and held (karnopp)"),

@@ -1,5 +1,7 @@
-"""Stick-slip indicators over a sliding window: severity (max - min) / (2 mean) of bit RPM, stick fraction,
-dominant period, bit-bounce fraction, a state, and the severity estimated from surface torque alone."""
+"""Stick-slip indicators over a sliding window: severity (max - min) / (2 mean) of bit RPM, stick fraction
+and period from stick-slip cycles with per-cycle peak/trough statistics (twin.stick_slip_cycles, the same
+definitions replay's metrics use), bit-bounce fraction, a state, and the severity estimated from surface
+torque alone."""
 from __future__ import annotations
 
 from collections import deque
@@ -7,20 +9,27 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from drill_twin.twin.stick_slip_cycles import cycle_stats
+
 STATES = ("none", "mild", "severe", "full_stick")
 
 
 @dataclass
 class StickSlipIndicators:
     severity: float  # (max - min) / (2 mean) of bit RPM in the window
-    stick_fraction: float  # share of the window with the bit at rest
-    period_s: float  # dominant oscillation period of bit RPM (nan: none found)
+    stick_fraction: float  # share of the window with the bit stuck (stick_slip_cycles: < 1 rpm, until > 3 rpm)
+    period_s: float  # median slip-onset to slip-onset time of bit RPM (nan: fewer than two onsets)
     bit_bounce_fraction: float  # share of the window off the rock while drilling
     state: str  # none, mild, severe, full_stick
     severity_from_torque: float  # estimate from surface torque and top-drive RPM only
     period_from_torque_s: float
     window_s: float
     torque_estimate_lag_s: float = 0.0  # the surface-only estimate's window ends this much earlier
+    cycles: int = 0  # complete stick-slip cycles in the window
+    peak_rpm_median: float = float("nan")  # per-cycle bit-RPM maxima: median and 95th percentile
+    peak_rpm_p95: float = float("nan")
+    trough_rpm_median: float = float("nan")  # per-cycle bit-RPM minima: median and 95th percentile
+    trough_rpm_p95: float = float("nan")
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -105,7 +114,7 @@ class StickSlipMonitor:
     spring of stiffness k = torsional_stiffness_nm_rad: w_bit ~ w_top - (dT/dt) / k (crude: it ignores the
     pipe's inertia, so torsional waves read as bit-speed swings)."""
 
-    def __init__(self, window_s: float, torsional_stiffness_nm_rad: float, stick_rpm: float = 1.0,
+    def __init__(self, window_s: float, torsional_stiffness_nm_rad: float,
                  bounce_wob_n: float = 100.0, drilling_wob_n: float = 1000.0, smoothing_s: float = 0.0,
                  line: dict | None = None):
         self.smoothing_s = smoothing_s
@@ -113,7 +122,6 @@ class StickSlipMonitor:
         self.line = line
         self.lag_s = float(np.sum(line["tau_s"])) if line is not None else 0.0
         self.k_t = float(torsional_stiffness_nm_rad)
-        self.stick_rpm = stick_rpm
         self.bounce_wob_n = bounce_wob_n
         self.drilling_wob_n = drilling_wob_n
         self._buf = deque()
@@ -162,11 +170,14 @@ class StickSlipMonitor:
         mean = rpm.mean()
         swing = rpm.max() - rpm.min()
         severity = swing / (2 * mean) if mean > 1e-9 else float("inf") if swing > 0 else 0.0
-        stick = float(np.mean(np.abs(rpm) < self.stick_rpm))
-        period = dominant_period(t, rpm, max(0.05 * abs(mean), 0.5))
+        cyc = cycle_stats(t, rpm)
+        stick = cyc["stick_fraction"]
+        period = cyc["period_s"]
         drilling = wob.mean() > self.drilling_wob_n
         bounce = float(np.mean(wob < self.bounce_wob_n)) if drilling else 0.0
         period_t = dominant_period(t, tq, max(0.05 * abs(tq.mean()), 1.0))
         sev_t = self._severity_from_torque(t_all, tq_all, top_all)
         return StickSlipIndicators(float(severity), stick, period, bounce, classify(severity, stick),
-                                   float(sev_t), period_t, self.window_s, self.lag_s)
+                                   float(sev_t), period_t, self.window_s, self.lag_s, cyc["cycles"],
+                                   cyc["peak_rpm_median"], cyc["peak_rpm_p95"], cyc["trough_rpm_median"],
+                                   cyc["trough_rpm_p95"])
