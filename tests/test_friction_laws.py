@@ -15,7 +15,7 @@ from drill_twin.physics.top_drive import MODE_KINEMATIC as TD_KIN
 
 def test_slots_agree_with_the_kernel_and_every_law_is_dispatched():
     assert (FL.P_R_BIT, FL.P_MU_D, FL.P_W_REF, FL.P_A1, FL.P_A2) == (K.P_R_BIT, K.P_MU_D, K.P_W_REF, K.P_A1, K.P_A2)
-    assert K.P_COLS == FL.N_SLOTS
+    assert K.P_COLS >= FL.N_SLOTS
     p = default_prm()
     p[K.P_MU_S], p[K.P_MU_K], p[K.P_W_STRIBECK], p[K.P_W_STICK], p[K.P_TAU_STICK] = 0.3, 0.1, 0.5, 0.01, 1e-3
     for name, law in FL.BIT_FRICTION_LAWS.items():

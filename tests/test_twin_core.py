@@ -200,7 +200,7 @@ def test_thirty_second_stall_with_the_bit_stuck():
     torque as a torsional pendulum (period 2 pi sqrt(J_eff / k_t)), the PI integral not winding up."""
     from drill_twin.physics import axial_torsional as K
 
-    sc = cut_scene(1000, rig={"torque_limit": "20 kN*m"}, bit_rock={"mu_d": 1.0, "velocity_scale": "0.05 rad/s"},
+    sc = cut_scene(1000, rig={"torque_limit": "20 kN*m"}, bit_rock={"friction_law": "eq19", "mu_d": 1.0, "velocity_scale": "0.05 rad/s"},
                    setpoints={"rpm": 30, "hook_velocity": 0.0})
     twin = Twin.from_scene(sc)
     m, p = twin.model, twin.model.prm
@@ -246,7 +246,9 @@ def test_voltage_mode_stall_below_the_current_limit():
 
 def test_indicators_on_known_signals():
     t = np.arange(0, 20, 0.01)
-    mon = StickSlipMonitor(window_s=8.0, torsional_stiffness_nm_rad=1e3)  # two whole periods
+    # 3 whole periods: the period comes from cycles (slip onset to slip onset), so the window must hold two
+    # onsets (up-crossings of the mean here, as the bit never sticks)
+    mon = StickSlipMonitor(window_s=12.0, torsional_stiffness_nm_rad=1e3)
     for ti in t:
         rpm = 60 + 30 * np.sin(2 * np.pi * ti / 4.0)
         mon.update(ti, rpm, 1000.0, 60.0, 5e4)

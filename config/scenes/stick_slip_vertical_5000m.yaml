@@ -1,7 +1,7 @@
 # Vertical 5000 m well drilled with a PDC-like bit at low RPM and high WOB: the velocity-weakening bit
 # torque against a stiff top-drive speed controller drives a torsional stick-slip limit cycle near the
 # first torsional period of the string with its BHA (7.4 s here; the cycle 7.7 s). The bit friction law
-# is `karnopp` (static mu_s 0.23, kinetic mu_k 0.06, Stribeck decay over 6 rad/s: about eq. 19's peak
+# is `karnopp` (static mu_s 0.23, kinetic mu_k 0.06, Stribeck decay over 3 rad/s: about eq. 19's peak
 # and its value at 60 rpm with mu_d 0.06), so the bit really stops and holds for about a third of each
 # cycle; `friction_law: eq19` gives the paper's regularised law, whose bit only slows to about 1.4 rpm.
 # Bench scene of `drill-twin bench twin`. Dimensions: a common 8.5 in hole set-up (the paper gives none).
@@ -31,7 +31,7 @@ bit_rock:
   friction_law: karnopp
   mu_s: 0.23
   mu_k: 0.06
-  stribeck_velocity: 6 rad/s
+  stribeck_velocity: 3 rad/s
   mu_d: 0.06                   # eq. 19 (friction_law: eq19)
   lobes: 3
   lobe_amplitude: 0 mm

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from drill_twin.errors import InputError
+from drill_twin.twin.stick_slip_cycles import cycle_stats
 
 
 def _finite(x) -> float | None:
@@ -116,4 +117,20 @@ def compare(t: np.ndarray, predicted: np.ndarray, measured: np.ndarray, *, oscil
     return out
 
 
-__all__ = ["compare", "oscillation", "dominant_period_s"]
+def stick_slip_compare(t: np.ndarray, predicted_rpm: np.ndarray, measured_rpm: np.ndarray) -> dict:
+    """Stick-slip cycle statistics of predicted and measured bit speed (rpm) with the definitions of the
+    twin's live indicators (twin.stick_slip_cycles.cycle_stats) and their errors: period and median peak
+    relative, stick fraction in percentage points of time."""
+    p = cycle_stats(t, predicted_rpm)
+    m = cycle_stats(t, measured_rpm)
+
+    def rel(k):
+        a, b = _finite(p[k]), _finite(m[k])
+        return _rel(a, b) if a is not None and b is not None else None
+
+    return {"predicted": p, "measured": m, "period_error_rel": rel("period_s"),
+            "peak_median_error_rel": rel("peak_rpm_median"), "peak_p95_error_rel": rel("peak_rpm_p95"),
+            "stick_fraction_error_pp": _finite(100.0 * (p["stick_fraction"] - m["stick_fraction"]))}
+
+
+__all__ = ["compare", "oscillation", "dominant_period_s", "stick_slip_compare"]

@@ -104,7 +104,7 @@ def plot(rec: dict, path: str, title: str) -> None:
 def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = None, progress: bool = True,
              record: str | None = None):
     """Run the twin; returns (record dict of arrays, summary dict). `record`: MCAP bag to write the run to
-    (bag.replay.TwinBagWriter, the node's topics and messages)."""
+    (bag.twin_bag.TwinBagWriter, the node's topics and messages)."""
     from drill_twin.models.axial_torsional import OUTPUT_NAMES
     from drill_twin.scene import load_scene
     from drill_twin.twin import Twin
@@ -116,42 +116,32 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
     twin = Twin.from_scene(scene)
     frame = twin.frame_s
     n = max(1, int(round(duration_s / frame)))
-    rec = {name: np.empty(n) for name in ("t_s",) + OUTPUT_NAMES}
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n, unit="frame", file=sys.stderr, desc="simulate", mininterval=0.5)
     writer = None
     if record:
-        from drill_twin.bag.replay import TwinBagWriter, initial_commands
+        from drill_twin.bag.twin_bag import TwinBagWriter, initial_commands
 
         writer = TwinBagWriter(record, scene_name=scene.name, custom={"drill_twin.simulate": str(scene_path)})
-    k_sched = 0
+    from drill_twin.twin.frame_driver import run_frames, schedule_from_rows
+
+    first = {}
+
+    def on_frame(i, out):
+        if i == 0:  # includes numba's one-off kernel compile or cache load
+            first["wall"] = time.perf_counter() - wall0
+        if writer is not None:
+            writer.write_state(out["t_s"], out, twin)
+
+    initial = initial_commands(twin, scene) if writer is not None else None
     wall0 = time.perf_counter()
-    try:
-        for i in range(n):
-            sp = {}
-            while k_sched < len(schedule) and schedule[k_sched][0] <= twin.t + 1e-9:
-                sp.update(schedule[k_sched][1])
-                k_sched += 1
-            if writer is not None:  # the initial setpoints as commands at t = 0, so the bag drives a replay
-                writer.write_setpoints(twin.t, {**initial_commands(twin, scene), **sp} if i == 0 else sp)
-            out = twin.advance(frame, sp or None)
-            if i == 0:
-                wall_first = time.perf_counter() - wall0  # includes numba's one-off kernel compile or cache load
-            for name in rec:
-                rec[name][i] = out[name]
-            if writer is not None:
-                writer.write_state(out["t_s"], out, twin)
-            if bar is not None:
-                bar.update(1)
+    try:  # the initial setpoints go into the bag as commands at t = 0, so the bag drives a replay
+        rec = run_frames(twin, n, schedule_from_rows(schedule, initial), on_frame=on_frame,
+                         on_setpoints=writer.write_setpoints if writer is not None else None,
+                         progress="simulate" if progress else None, names=("t_s",) + OUTPUT_NAMES)
     finally:
         if writer is not None:
             writer.close()
     wall = time.perf_counter() - wall0
-    if bar is not None:
-        bar.close()
+    wall_first = first["wall"]
     ind = twin.indicators()
     summary = {
         "scene": scene.name,

@@ -235,7 +235,8 @@ class AxialTorsionalModel:
         else:
             y[self.idx_gap] = -ic.clearance_m
         self.hole_depth0_m = float(self.node_md_m[-1] - y[self.idx_gap])
-        for k, val in ((K.IN_V_HOOK, 0.0), (K.IN_VOLT, self.steady_voltage_v), (K.IN_W_SET, w), (K.IN_W_SURF, w)):
+        for k, val in ((K.IN_V_HOOK, 0.0), (K.IN_VOLT, self.steady_voltage_v), (K.IN_W_SET, w), (K.IN_W_SURF, w),
+                       (K.IN_WOB, wob)):
             self.inp[4 * k: 4 * k + 4] = (val, val, 0.0, 0.0)
         self.z_hook_m = 0.0
         return y

@@ -105,13 +105,15 @@ P_TAU_LIM = 33  # time constant of the current-limit loop, s
 P_CONTACT_LIVE = 34  # 1: N_i from the live axial force; 0: frozen at N_FN
 P_FN_EPS = 35  # smoothing of |F d + W| near zero, N
 # P_BIT_LAW .. P_TAU_STICK = 36 .. 41: the bit friction law and its parameters (physics.friction_laws)
-P_COLS = N_SLOTS
-# --- inputs (inp): 4 inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
+P_WOB_IMPOSED = N_SLOTS  # 1: the WOB is the input IN_WOB (e.g. a measured one), not the contact law
+P_COLS = N_SLOTS + 1
+# --- inputs (inp): IN_COUNT inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
 IN_V_HOOK = 0
 IN_VOLT = 1
 IN_W_SET = 2
 IN_W_SURF = 3
-IN_COUNT = 4
+IN_WOB = 4  # imposed WOB, N (used while P_WOB_IMPOSED = 1)
+IN_COUNT = 5
 # --- diagnostics written by the kernel ---
 D_HOOKLOAD = 0  # drill-line tension incl. block weight, N
 D_SURF_TORQUE = 1  # torque the top drive puts into the string, N m
@@ -309,6 +311,11 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
                 wob = wst
                 if prm[P_C_C] != 0.0:
                     wob = max(wst + prm[P_C_C] * dgap * sigmoid(gap - prm[P_S0] * prof, prm[P_EPS_C]), 0.0)
+                if prm[P_WOB_IMPOSED] != 0.0:  # the WOB is given (a brake pad, a measured log)
+                    wob_in, _ = input_value(inp, IN_WOB, t)
+                    wob = max(wob_in, 0.0)
+                    rate = rop(wob, w, prm[P_K_ROP], prm[P_WOB0], prm[P_W_EPS])
+                    dgap = v - rate
                 tq_bit = bit_friction(wob, w, t_app, nodes[n, N_J], prm)
             else:
                 dgap = v

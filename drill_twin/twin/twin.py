@@ -12,27 +12,31 @@ from drill_twin.physics import axial_torsional as K
 from drill_twin.physics.top_drive import MODE_KINEMATIC, MODE_RPM, MODE_VOLTAGE
 from drill_twin.scene.model import Scene
 from drill_twin.solve.bdf import BDFIntegrator, Snapshot
+from drill_twin.twin.frame_driver import run_frames
 from drill_twin.twin.indicators import StickSlipMonitor
 
-SETPOINT_NAMES = ("hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm")
+SETPOINT_NAMES = ("hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm", "wob_n")
 # setpoint -> (model input, top-drive mode it selects or None, factor to SI)
 _SETPOINTS = {
     "hook_velocity_m_s": (K.IN_V_HOOK, None, 1.0),
     "motor_voltage_v": (K.IN_VOLT, MODE_VOLTAGE, 1.0),
     "rpm_setpoint": (K.IN_W_SET, MODE_RPM, 1.0 / RAD_S_TO_RPM),
     "surface_rpm": (K.IN_W_SURF, MODE_KINEMATIC, 1.0 / RAD_S_TO_RPM),
+    "wob_n": (K.IN_WOB, None, 1.0),
 }
 
 
 @dataclass
 class Setpoints:
     """Rig inputs for the next frame; None leaves a setpoint as it is. Giving motor_voltage_v,
-    rpm_setpoint (rpm) or surface_rpm (rpm) also selects that top-drive mode."""
+    rpm_setpoint (rpm) or surface_rpm (rpm) also selects that top-drive mode; giving wob_n imposes the WOB
+    from then on."""
 
     hook_velocity_m_s: float | None = None  # + down
     motor_voltage_v: float | None = None
     rpm_setpoint: float | None = None
     surface_rpm: float | None = None
+    wob_n: float | None = None  # imposes the WOB at the bit (e.g. a measured one) instead of the contact law
 
     @classmethod
     def from_mapping(cls, values: dict) -> "Setpoints":
@@ -128,6 +132,9 @@ class Twin:
             if not np.isfinite(val):
                 raise InputError(f"setpoint {name} is not a finite number ({val})")
             val *= factor
+            if name == "wob_n" and m.prm[K.P_WOB_IMPOSED] == 0.0:
+                m.prm[K.P_WOB_IMPOSED] = 1.0
+                restart = True
             if mode is not None and m.prm[K.P_TD_MODE] != mode:
                 if mode == MODE_RPM:  # bumpless: start the integral where the current voltage is
                     m.prm[K.P_TD_MODE] = mode
@@ -170,16 +177,11 @@ class Twin:
         return out
 
     def run(self, duration_s: float, setpoints=None, callback=None) -> dict:
-        """Advance in frames over duration_s; returns {name: array} of the frame outputs."""
+        """Advance in frames over duration_s (twin.frame_driver.run_frames); returns {name: array} of the
+        frame outputs. `setpoints` apply at the first frame; callback(i, outputs) after each frame."""
         n = int(round(duration_s / self.frame_s))
-        rec = {name: np.empty(n) for name in ("t_s",) + OUTPUT_NAMES}
-        for i in range(n):
-            out = self.advance(self.frame_s, setpoints if i == 0 else None)
-            for name in rec:
-                rec[name][i] = out[name]
-            if callback is not None:
-                callback(i, out)
-        return rec
+        return run_frames(self, n, lambda k, t: setpoints if k == 0 else None, on_frame=callback,
+                          names=("t_s",) + OUTPUT_NAMES)
 
     # -- state -------------------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
