@@ -2,9 +2,13 @@
 
 `drill-twin calibrate ... --window 0:14 --objective OBJ --out DIR/cal14_OBJ.yaml` for each objective (see
 bags/README.md), then `python bags/select_objective.py run175.mcap DIR` replays each calibrated scene over
-the held-out 14-20 s and scores the bit speed against the issue's goals:
+the held-out 14-20 s and scores the bit speed against the issue's goals that 14-20 s can test (the stall
+torque goal needs the 28-29.5 s stall, inside the prediction window only):
 
-    S = max(|period error| / 5 %, |max error| / 10 %, |mean error| / 10 %)
+    S = max(|period error| / 5 %, |median cycle peak error| / 10 %, |stick time error| / 5 points,
+            bit-speed NRMSE / 0.35)
+
+(period and peaks from stick-slip cycles, twin.stick_slip_cycles; stick time = share below 1 rpm)
 
 lowest S wins; when several meet every goal (S <= 1) the lowest bit-speed RMSE among them wins. The rule
 was fixed before any validation number was seen. Writes bags/ritto_run175_selection.json and .png."""
@@ -20,7 +24,23 @@ from drill_twin.bag.replay import ReplayOptions, replay
 
 HERE = Path(__file__).resolve().parent
 OBJECTIVES = ("features", "trajectory", "both")
-GOALS = {"period_error_rel": 0.05, "max_error_rel": 0.10, "mean_error_rel": 0.10}
+GOALS = {"period_error_rel": 0.05, "peak_median_error_rel": 0.10, "below_1rpm_error_pp": 5.0, "nrmse": 0.35}
+PARAMS = ("bit_rock.mu_s bit_rock.mu_k bit_rock.stribeck_velocity model.structural_damping string[1].shear_modulus "
+          "string[0].density")
+
+
+def goal_metrics(res) -> dict:
+    """The goal quantities of a replay's bit speed (twin vs measured, inside its window)."""
+    m = res.metrics["bit_rpm"]
+    ss = m["stick_slip"]
+    sel = res.t_s >= res.info["window_s"][0] - 1e-9
+    below = [100.0 * float(np.mean(np.abs(x[sel]) < 1.0)) for x in (res.outputs["bit_rpm"], res.measured["bit_rpm"])]
+    return {"period_error_rel": ss["period_error_rel"], "peak_median_error_rel": ss["peak_median_error_rel"],
+            "below_1rpm_error_pp": below[0] - below[1], "nrmse": m["nrmse"],
+            "below_1rpm_pct": {"twin": below[0], "measured": below[1]},
+            "period_s": {"twin": ss["predicted"]["period_s"], "measured": ss["measured"]["period_s"]},
+            "peak_rpm_median": {"twin": ss["predicted"]["peak_rpm_median"],
+                                "measured": ss["measured"]["peak_rpm_median"]}}
 VALIDATION = (14.0, 20.0)
 
 
@@ -47,12 +67,10 @@ def main() -> None:
     for obj in OBJECTIVES:
         res = replay(a.bag, d / f"cal14_{obj}.yaml", ReplayOptions(window=VALIDATION, warmup_s=1.0, lowpass_hz=10.0))
         m = res.metrics["bit_rpm"]
+        g = goal_metrics(res)
         cal = json.loads((d / f"cal14_{obj}.json").read_text())
         rows[obj] = {
-            "score": score(m), "rmse_rpm": m["rmse"], **{k: m[k] for k in GOALS},
-            "period_s": {"twin": m["predicted"]["period_s"], "measured": m["measured"]["period_s"]},
-            "max_rpm": {"twin": m["predicted"]["max"], "measured": m["measured"]["max"]},
-            "mean_rpm": {"twin": m["predicted"]["mean"], "measured": m["measured"]["mean"]},
+            "score": score(g), "rmse_rpm": m["rmse"], **g,
             "bit_torque_rmse_nm": res.metrics["bit_torque_nm"]["rmse"],
             "fit_cost": cal.get("cost"), "fit_nfev": cal.get("nfev"),
             "fitted": {n: p["fitted"] for n, p in cal["params"].items()},
@@ -62,11 +80,11 @@ def main() -> None:
     report = {"fit_window_s": [0.0, VALIDATION[0]], "validation_window_s": list(VALIDATION),
               "calibration": "drill-twin calibrate BAG --scene config/scenes/ritto_testrig.yaml --window 0:14 "
                              "--lowpass 10 --outputs bit_rpm bit_torque_nm --objective OBJ --diff-step 0.1 "
-                             "--max-nfev 80 --restarts 4 --params bit_rock.mu_d bit_rock.a1 bit_rock.a2 "
-                             "model.structural_damping string[1].shear_modulus string[0].density",
+                             "--max-nfev 80 --restarts 4 --params " + PARAMS,
               "validation": "drill-twin replay BAG --scene cal14_OBJ.yaml --window 14:20 --warmup 1 --lowpass 10",
-              "rule": "lowest S = max(|period err|/0.05, |max err|/0.10, |mean err|/0.10) of bit speed on the "
-                      "validation window; if several have S <= 1, lowest bit-speed RMSE among them",
+              "rule": "lowest S = max(|period err|/0.05, |median peak err|/0.10, |below-1-rpm err|/5 pp, "
+                      "NRMSE/0.35) of bit speed on the validation window; if several have S <= 1, lowest "
+                      "bit-speed RMSE among them",
               "objectives": rows, "chosen": chosen}
     Path(a.out + ".json").write_text(json.dumps(report, indent=2) + "\n")
 
@@ -84,7 +102,7 @@ def main() -> None:
                 label=f"{obj}: S {r['score']:.2f}, RMSE {r['rmse_rpm']:.1f} rpm" + (" (chosen)" if obj == chosen else ""))
     ax.set_xlim(*VALIDATION)
     ax.set_ylim(-10, 240)   # room for the legend above the oscillation
-    ax.set_xlabel("time from bag start (s)")
+    ax.set_xlabel("bag time (s)")
     ax.set_ylabel("bit speed (rpm)")
     ax.set_title("objective selection: calibrated on 0-14 s, validated on 14-20 s", fontsize=10)
     ax.grid(alpha=0.3)
@@ -93,8 +111,9 @@ def main() -> None:
     fig.savefig(a.out + ".png", dpi=100)
     plt.close(fig)
     for obj, r in rows.items():
-        print(f"{obj:10s} S {r['score']:.3f}  period {100 * r['period_error_rel']:+.2f} %  max "
-              f"{100 * r['max_error_rel']:+.2f} %  mean {100 * r['mean_error_rel']:+.2f} %  RMSE {r['rmse_rpm']:.2f} rpm")
+        print(f"{obj:10s} S {r['score']:.3f}  period {100 * r['period_error_rel']:+.2f} %  median peak "
+              f"{100 * r['peak_median_error_rel']:+.2f} %  below 1 rpm {r['below_1rpm_error_pp']:+.1f} pp  "
+              f"NRMSE {r['nrmse']:.3f}  RMSE {r['rmse_rpm']:.2f} rpm")
     print(f"chosen: {chosen}")
 
 

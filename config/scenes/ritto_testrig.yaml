@@ -22,6 +22,13 @@
 #   are then calibrated with `drill-twin calibrate` (README).
 # - Damping: Kelvin-Voigt structural damping 0.02 s gives the first mode about 28 % damping, a start value
 #   for calibration (the shaft couplings and brake dominate the rig's damping, not the steel).
+# - The disc is rigid for the rig's dynamics: its 2 cm element gets a shear modulus 1e-4 of steel's, which
+#   still puts its own torsional mode at about 500 Hz (100x the shaft's 4.4 Hz) and twists it 0.3 mrad
+#   under 4 N m, instead of steel's 50 kHz mode that a stuck disc (karnopp law) would make the solver resolve.
+# - Hookload: the twin reports the axial force at the shaft's top support, about -554 N: the shaft and disc
+#   weigh about 20 N and the brake pushes the disc up with the WOB (573 N), so the support holds the shaft
+#   down (compression, negative). That is the rig's physics, not an error; the rig logged no hookload.
+# - Replay drives the brake with the measured WOB (imposed at the disc), as it drives the top speed.
 # Replay it with `--lowpass 10` (zero-phase, mean-preserving): the top-speed sensor shows 10-15 ms dips to
 # about -200 rpm and, while the rig is stalled (28.1-29.5 s), chatters at 25 Hz around zero; a median
 # despike would bias that spell's mean speed upwards. The calibrated scene is ritto_testrig_calibrated.yaml.
@@ -32,7 +39,7 @@ well:
 hole:
   - {type: open, top: 0 m, bottom: 1.02 m, diameter: 0.2 m, friction: 0.0}   # no wall contact
 string:                      # from the bit up
-  - {type: bit, length: 0.02 m, od: 0.134 m}                  # the disc, steel
+  - {type: bit, length: 0.02 m, od: 0.134 m, shear_modulus: 7.93e6 Pa}   # the disc, steel (rigid: see above)
   - {type: drill_pipe, length: fill, od: 4.76 mm, id: 0 mm}   # the shaft, steel
 fluid:
   density: 1.2 kg/m^3        # air
@@ -49,7 +56,11 @@ rig:
   gear_ratio: 1.0
 bit_rock:
   bit_radius: 0.05 m
-  mu_d: 0.029
+  friction_law: karnopp      # static/kinetic: the disc really sticks (the data hold 3.9 N m at rest, 28-29.5 s)
+  mu_s: 0.115                # start values from the torque / (WOB r) against bit speed cloud of 0-20 s:
+  mu_k: 0.04                 #   0.09-0.11 below 50 rpm, 0.062 at 100-150 rpm, 0.051 above 150 rpm
+  stribeck_velocity: 8 rad/s
+  mu_d: 0.029                # eq. 19 (friction_law: eq19)
   a1: 0.48
   a2: 0.0079
   velocity_scale: 0.2 rad/s
