@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import tempfile
+
 import yaml
 
 from drill_twin.bag import topics as T
@@ -17,7 +19,12 @@ from drill_twin.cli.main import main
 from drill_twin.errors import ConfigError, InputError
 
 ROOT = Path(__file__).resolve().parents[1]
-RIG = ROOT / "config" / "scenes" / "ritto_testrig.yaml"
+# the test-rig scene with the paper's regularised eq. 19 (the committed scene uses the karnopp law): a
+# smooth law whose mu_d the fits below must find
+_RIG_RAW = yaml.safe_load((ROOT / "config" / "scenes" / "ritto_testrig.yaml").read_text())
+_RIG_RAW["bit_rock"]["friction_law"] = "eq19"
+RIG = Path(tempfile.mkdtemp(prefix="rig_eq19_")) / "ritto_testrig_eq19.yaml"
+RIG.write_text(yaml.safe_dump(_RIG_RAW))
 # Coulomb-like brake (no velocity weakening): the response to top-speed steps is a smooth function of
 # the parameters, so a least-squares fit is well posed.
 FIXED = {"bit_rock.a1": 0.0}
