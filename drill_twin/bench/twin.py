@@ -7,6 +7,10 @@ sweep runs in 10 ms frames. Error = RMS of the bit-RPM difference to the referen
 the run, divided by the reference's mean bit RPM. Goal: 5000 m, 10 m segments, RTF >= 30 on one core
 with error <= 1 %.
 
+Friction laws: the goal case again for each bit friction law (--laws; the scene's own is karnopp, the
+smooth stick/slip law; eq19 is the paper's regularised law), each against its own reference, to show what
+a bit that really sticks costs in steps and RTF.
+
 Lobed bit: the goal case again with a roller-cone bottom-hole profile (eq. 18, 3 lobes, amplitudes
 --lobes in mm), each against its own reference with the same lobes, to show what the lobes and the bit
 bounce they cause cost in steps and RTF. Writes twin.json, twin.md and twin.png to --out.
@@ -34,14 +38,18 @@ def add_arguments(p) -> None:
     p.add_argument("--segments", default="20,10,5", help="pipe segment lengths in m (BHA: half)")
     p.add_argument("--rtols", default="1e-3,1e-4,1e-5", help="relative tolerances")
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
+    p.add_argument("--laws", default="karnopp,eq19", help="bit friction laws of the friction-law case (5000 m, "
+                   "10 m segments, each rtol); empty: skip")
     p.add_argument("--lobes", default="0,1,3", help="lobe amplitudes in mm of the lobed-bit case (3 lobes, "
                    "5000 m, 10 m segments, each rtol); empty: skip")
 
 
-def _scene(length_m: float, lobe_amplitude_mm: float = 0.0):
+def _scene(length_m: float, lobe_amplitude_mm: float = 0.0, law: str | None = None):
     from drill_twin.scene import scene_from_dict
 
     raw = yaml.safe_load(SCENE.read_text())
+    if law:
+        raw["bit_rock"]["friction_law"] = law
     raw["bit_rock"]["lobes"] = 3
     raw["bit_rock"]["lobe_amplitude"] = f"{lobe_amplitude_mm} mm"
     raw["well"]["total_md"] = f"{length_m} m"
@@ -62,8 +70,9 @@ def _run(scene, duration, segment_m, rtol):
     return rec, wall, twin
 
 
-def _sweep(length, lobe_mm, segments, rtols, duration, progress=None) -> list[dict]:
-    sc = _scene(length, lobe_mm)
+def _sweep(length, lobe_mm, segments, rtols, duration, progress=None, law=None) -> list[dict]:
+    sc = _scene(length, lobe_mm, law)
+    law = sc.section("bit_rock").friction_law
     ref, ref_wall, ref_twin = _run(sc, duration, 2.0, 1e-7)
     keep = ref["t_s"] > duration / 3
     ref_mean = float(np.mean(ref["bit_rpm"][keep]))
@@ -72,7 +81,8 @@ def _sweep(length, lobe_mm, segments, rtols, duration, progress=None) -> list[di
     def row(twin, rec, wall, seg, rtol, reference=False):
         err = float(np.sqrt(np.mean((rec["bit_rpm"][keep] - ref["bit_rpm"][keep]) ** 2)) / ref_mean)
         ind = twin.indicators()
-        r = {"length_m": length, "lobe_mm": lobe_mm, "segment_m": seg, "rtol": rtol, "states": twin.model.neq,
+        r = {"length_m": length, "lobe_mm": lobe_mm, "law": law, "segment_m": seg, "rtol": rtol,
+             "states": twin.model.neq, "stick_fraction": ind.stick_fraction,
              "rtf": duration / wall, "wall_s": wall, "bit_rpm_err_pct": 100 * err, "severity": ind.severity,
              "period_s": ind.period_s, "bounce": ind.bit_bounce_fraction, **twin.stats}
         if reference:
@@ -89,10 +99,16 @@ def _sweep(length, lobe_mm, segments, rtols, duration, progress=None) -> list[di
     return rows
 
 
-def measure(lengths, segments, rtols, duration, lobes=(), progress=None) -> dict:
+def measure(lengths, segments, rtols, duration, lobes=(), progress=None, laws=()) -> dict:
     rows = []
     for length in lengths:
         rows += _sweep(length, 0.0, segments, rtols, duration, progress)
+    by_law = []
+    for law in laws:
+        if law == _scene(5000.0).section("bit_rock").friction_law and 5000.0 in lengths and 10.0 in segments:
+            by_law += [r for r in rows if r["length_m"] == 5000 and r["segment_m"] in (10.0, 2.0)]
+        else:
+            by_law += _sweep(5000.0, 0.0, [10.0], rtols, duration, progress, law=law)
     lobed = []
     for mm in lobes:
         lobed += _sweep(5000.0, mm, [10.0], rtols, duration, progress)
@@ -100,13 +116,13 @@ def measure(lengths, segments, rtols, duration, lobes=(), progress=None) -> dict
     met = any(r["rtf"] >= GOAL_RTF and r["bit_rpm_err_pct"] <= GOAL_ERR_PCT for r in goal)
     return {"bench": NAME, "duration_s": duration, "machine": platform.processor() or platform.machine(),
             "python": platform.python_version(), "goal": {"rtf": GOAL_RTF, "err_pct": GOAL_ERR_PCT, "met": met},
-            "rows": rows, "lobed": lobed}
+            "law": _scene(5000.0).section("bit_rock").friction_law, "rows": rows, "lobed": lobed, "laws": by_law}
 
 
 def markdown(r: dict) -> str:
     lines = [f"# bench twin ({r['duration_s']:g} s of stick-slip per run, 10 ms frames)", "",
-             f"Goal: 5000 m, 10 m segments, RTF >= {GOAL_RTF:g} with bit-RPM error <= {GOAL_ERR_PCT:g} %: "
-             f"**{'met' if r['goal']['met'] else 'not met'}**", "",
+             f"Goal: 5000 m, 10 m segments, RTF >= {GOAL_RTF:g} with bit-RPM error <= {GOAL_ERR_PCT:g} % "
+             f"(bit friction law {r.get('law', '?')}): **{'met' if r['goal']['met'] else 'not met'}**", "",
              "| length m | segment m | rtol | states | RTF | bit-RPM err % | severity | period s | steps | rhs | jac |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for x in r["rows"]:
@@ -114,6 +130,15 @@ def markdown(r: dict) -> str:
         lines.append(f"| {x['length_m']:g} | {x['segment_m']:g}{tag} | {x['rtol']:.0e} | {x['states']} | {x['rtf']:.1f} | "
                      f"{x['bit_rpm_err_pct']:.3f} | {x['severity']:.2f} | {x['period_s']:.2f} | {x['steps']} | "
                      f"{x['rhs_evals']} | {x['jac_evals']} |")
+    if r.get("laws"):
+        lines += ["", "## Bit friction laws: 5000 m, 10 m segments, each vs its own reference", "",
+                  "| law | segment m | rtol | RTF | bit-RPM err % | stick fraction | severity | period s | steps | rhs | jac |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for x in r["laws"]:
+            tag = " (ref)" if x.get("reference") else ""
+            lines.append(f"| {x['law']} | {x['segment_m']:g}{tag} | {x['rtol']:.0e} | {x['rtf']:.1f} | "
+                         f"{x['bit_rpm_err_pct']:.3f} | {x['stick_fraction']:.3f} | {x['severity']:.2f} | "
+                         f"{x['period_s']:.2f} | {x['steps']} | {x['rhs_evals']} | {x['jac_evals']} |")
     if r.get("lobed"):
         lines += ["", "## Lobed bit (3 lobes, eq. 18): 5000 m, 10 m segments, each vs its own reference", "",
                   "| lobe mm | segment m | rtol | RTF | bit-RPM err % | bounce | severity | steps | rhs | jac |",
@@ -166,15 +191,22 @@ def run(args) -> int:
         segments = [float(v) for v in args.segments.split(",")]
         rtols = [float(v) for v in args.rtols.split(",")]
         lobes = [float(v) for v in args.lobes.split(",") if v.strip()]
+        laws = [v.strip() for v in args.laws.split(",") if v.strip()]
     except ValueError as exc:
         raise InputError(f"bad list argument: {exc}") from None
     out = output_folder(args.out)
     import sys
 
     def progress(row):
-        print(f"  {row['length_m']:g} m, lobes {row['lobe_mm']:g} mm, {row['segment_m']:g} m, rtol {row['rtol']:.0e}: "
+        print(f"  {row['length_m']:g} m, {row['law']}, lobes {row['lobe_mm']:g} mm, {row['segment_m']:g} m, "
+              f"rtol {row['rtol']:.0e}: "
               f"RTF {row['rtf']:.1f}, err {row['bit_rpm_err_pct']:.3f} %", file=sys.stderr, flush=True)
 
-    r = measure(lengths, segments, rtols, args.duration, lobes, progress)
+    from drill_twin.physics.friction_laws import BIT_FRICTION_LAWS
+
+    unknown = [v for v in laws if v not in BIT_FRICTION_LAWS]
+    if unknown:
+        raise InputError(f"--laws: unknown law(s) {', '.join(unknown)} (known: {', '.join(BIT_FRICTION_LAWS)})")
+    r = measure(lengths, segments, rtols, args.duration, lobes, progress, laws)
     write_report(out, "twin", r, markdown, plot)
     return 0
