@@ -11,9 +11,14 @@ EPILOG = """\
 Setpoints taken from the bag (first found): hook velocity from /drill_twin/cmd/hook_velocity or
 /drill_twin/measured/hook_velocity; the top drive from /drill_twin/cmd/motor_voltage (voltage mode),
 /drill_twin/cmd/rpm (speed controller) or /drill_twin/cmd/surface_rpm | /drill_twin/measured/top_drive_rpm
-(imposed kinematically), preferring the scene's rig.top_drive_mode (or --drive). Compared outputs:
-/drill_twin/measured/{hookload, surface_torque, bit_rpm, bit_torque, wob, top_drive_rpm, motor_current},
-else the fields of /drill_twin/state. Times are seconds from the bag's first message.
+(imposed kinematically), preferring the scene's rig.top_drive_mode (or --drive); the WOB from
+/drill_twin/cmd/wob | /drill_twin/measured/wob, imposed at the bit (--no-wob-drive: the scene's contact
+law sets it). Compared outputs: /drill_twin/measured/{hookload, surface_torque, bit_rpm, bit_torque, wob,
+top_drive_rpm, motor_current}, else the fields of /drill_twin/state; imposed inputs are not compared, nor
+the motor current and voltage of a kinematic top drive. Bit RPM also gets stick-slip cycle statistics
+(stick below 1 rpm until above 3 rpm, period slip onset to slip onset, per-cycle peaks), the definitions of
+the twin's live indicators. Times are bag time: the messages' log time in seconds, as `drill-twin import`
+prints them; a warm-up reaching before the bag start is clamped (with a note).
 
 Examples:
   drill-twin replay bags/drilling_stick_slip.mcap --scene config/scenes/stick_slip_vertical_5000m.yaml --json
@@ -77,6 +82,8 @@ def add_drive_options(p) -> None:
     p.add_argument("--param", action="append", metavar="NAME=VALUE", dest="overrides",
                    help="override a scene parameter in SI, e.g. bit_rock.mu_d=0.04 or string[1].od=0.005")
     p.add_argument("--allow-truncated", action="store_true", help="replay what a cut-short bag holds")
+    p.add_argument("--no-wob-drive", action="store_true",
+                   help="do not impose the bag's WOB at the bit (the scene's contact law sets it)")
 
 
 def options_from_args(args, window):
@@ -85,7 +92,7 @@ def options_from_args(args, window):
     return ReplayOptions(window=window, warmup_s=args.warmup, drive=args.drive, outputs=args.outputs,
                          despike_s=args.despike, lowpass_hz=args.lowpass, frame_s=args.frame,
                          speed=parse_speed(getattr(args, "speed", "max")), allow_truncated=args.allow_truncated,
-                         params=parse_params(args.overrides))
+                         params=parse_params(args.overrides), drive_wob=not getattr(args, "no_wob_drive", False))
 
 
 def register(subparsers) -> None:
@@ -96,7 +103,8 @@ def register(subparsers) -> None:
                     "period, severity and amplitude predicted against measured.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("bag", metavar="BAG", help="MCAP bag file (or a rosbag2 folder with one)")
-    p.add_argument("--window", metavar="T0:T1", help="seconds from the bag start (default: all)")
+    p.add_argument("--window", metavar="T0:T1", help="bag time in seconds, as `drill-twin import` prints it "
+                   "(default: all)")
     p.add_argument("--speed", default="max", metavar="max|FACTOR",
                    help="max: as fast as possible; 1.0: real time (2.0: twice real time)")
     p.add_argument("--json", action="store_true", help="print the result (metrics.<output>) as JSON")
@@ -134,11 +142,20 @@ def run(args) -> int:
         print(json.dumps(_clean(res.summary()), indent=2))
     else:
         i = res.info
-        print(f"{i['bag']} through {i['scene']}: {i['window_s'][0]:g}-{i['window_s'][1]:g} s, {i['frames']} frames "
-              f"of {i['frame_s']:g} s in {i['wall_s']:.2f} s (RTF {i['rtf']:.1f}); top drive {i['top_drive_mode']}, "
-              f"driven by {', '.join(d['topic'] for d in i['drive'].values())}")
+        print(f"{i['bag']} through {i['scene']}: bag time {i['window_s'][0]:g}-{i['window_s'][1]:g} s (warm-up "
+              f"{i['warmup_s']:g} s), {i['frames']} frames of {i['frame_s']:g} s in {i['wall_s']:.2f} s (RTF "
+              f"{i['rtf']:.1f}); top drive {i['top_drive_mode']}, driven by "
+              f"{', '.join(d['topic'] for d in i['drive'].values())}")
         print("  (twin / measured)")
         print_metrics(res.metrics)
+        ss = res.metrics.get("bit_rpm", {}).get("stick_slip")
+        if ss:
+            p, m = ss["predicted"], ss["measured"]
+            print(f"  stick-slip (bit rpm, twin / measured): period {p['period_s']:.4g}/{m['period_s']:.4g} s, stick "
+                  f"{p['stick_fraction']:.3f}/{m['stick_fraction']:.3f}, cycle peak median {p['peak_rpm_median']:.4g}/"
+                  f"{m['peak_rpm_median']:.4g} rpm, p95 {p['peak_rpm_p95']:.4g}/{m['peak_rpm_p95']:.4g} rpm")
+        for note in i.get("notes", []):
+            print(f"  note: {note}")
         for w in i["warnings"]:
             print(f"  warning: {w}")
     return 0

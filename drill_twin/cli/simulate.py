@@ -201,6 +201,10 @@ def run(args) -> int:
         print(f"  stick-slip: {ss['state']}, severity {num(ss['severity'])} (from surface torque "
               f"{num(ss['severity_from_torque'])}), period {num(ss['period_s'], ' s')}, "
               f"stick {num(ss['stick_fraction'])}, bounce {num(ss['bit_bounce_fraction'])}")
+        if ss.get("cycles"):
+            print(f"  cycles: {ss['cycles']} (slip onset to slip onset; stuck below 1 rpm until above 3 rpm), "
+                  f"bit RPM peak per cycle median {num(ss['peak_rpm_median'])} / p95 {num(ss['peak_rpm_p95'])}, "
+                  f"trough median {num(ss['trough_rpm_median'])}")
         if not (np.isfinite(ss["period_s"]) and np.isfinite(ss["severity_from_torque"])):
             print(f"  (n/a: the run is too short for the indicator window of {ss['window_s']:.1f} s; "
                   f"the first torsional period is {summary['first_torsional_period_s']:.1f} s)")
