@@ -73,13 +73,10 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
         p[K.P_BIT_LAW] = FL.law_code(br.friction_law)
     except KeyError as exc:
         raise ConfigError("bit_rock.friction_law", exc.args[0]) from None
-    p[K.P_MU_S] = br.mu_s
-    p[K.P_MU_K] = br.mu_k
+    for slot, attr in FL.SCENE_PARAMS.items():
+        p[slot] = getattr(br, attr)
     if br.friction_law == "karnopp" and br.mu_s < br.mu_k:
         raise ConfigError("bit_rock.mu_s", f"static friction {br.mu_s:g} is below the kinetic mu_k {br.mu_k:g}")
-    p[K.P_W_STRIBECK] = br.stribeck_velocity_rad_s
-    p[K.P_W_STICK] = br.stick_velocity_rad_s
-    p[K.P_TAU_STICK] = br.stick_time_s
     p[K.P_K_ROP] = br.rop_coefficient_m_n if br.rop_law == "depth_of_cut" else 0.0
     p[K.P_WOB0] = br.wob_threshold_n
     p[K.P_W_EPS] = 0.05

@@ -5,8 +5,9 @@ rotation)`: wob_n the weight on bit, w_rad_s the bit speed, t_app_nm the torque 
 the bit node (string above, mud, wall), j_kg_m2 the bit node's inertia, p the kernel's parameter vector
 (physics.axial_torsional P_*). A row of BIT_FRICTION_LAWS names it. To add a law: write its function here,
 add its row to BIT_FRICTION_LAWS and its line to `bit_friction` (a test checks every row is dispatched);
-the scene, the model and the docs read the table, nothing else changes (its parameters go into the
-bit_rock section of scene/twin_sections.py if it needs new ones).
+the scene, the model and the docs read the table, nothing else changes. A law that needs a new parameter
+adds its slot and SCENE_PARAMS row here and its Field in the bit_rock table of scene/twin_sections.py
+(then `drill-twin scene --format > docs/SCENE_FORMAT.md`).
 
 Laws:
 - `eq19` (the paper's eq. 19, default): WOB r_b mu_d (tanh(w) + a1 w / (1 + a2 w^2)). Zero torque at zero
@@ -50,6 +51,15 @@ P_W_STRIBECK = 39  # static -> kinetic decay speed, rad/s
 P_W_STICK = 40  # width of the stick band, rad/s
 P_TAU_STICK = 41  # time constant with which a stuck bit is held at rest, s
 N_SLOTS = 42
+# slot <- attribute of the scene's bit_rock section (scene/twin_sections.py), filled by the model for every
+# law (eq. 19's mu_d, a1, a2, velocity_scale are filled with the rest of bit_rock)
+SCENE_PARAMS = {
+    P_MU_S: "mu_s",
+    P_MU_K: "mu_k",
+    P_W_STRIBECK: "stribeck_velocity_rad_s",
+    P_W_STICK: "stick_velocity_rad_s",
+    P_TAU_STICK: "stick_time_s",
+}
 
 
 @njit(cache=True, inline="always")
