@@ -14,7 +14,7 @@ import numpy as np
 from drill_twin.errors import ConfigError, InputError
 from drill_twin.models.outputs import RUNG_OUTPUTS
 from drill_twin.physics import axial_torsional as K
-from drill_twin.physics.bit_rock import tob
+from drill_twin.physics import friction_laws as FL
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import MODE_LINE
 from drill_twin.physics.top_drive import MODE_KINEMATIC, MODE_RPM, MODE_VOLTAGE
@@ -30,7 +30,8 @@ FN_EPS_N = 10.0  # smoothing of the live normal force near zero (bias eps^2 / 2N
 OUTPUT_NAMES = RUNG_OUTPUTS  # kept for callers of this module; the table is drill_twin.models.outputs
 # rung setpoint (drill_twin.models.rung.SETPOINTS, SI) -> kernel input
 SETPOINT_INPUTS = {"hook_velocity_m_s": K.IN_V_HOOK, "motor_voltage_v": K.IN_VOLT,
-                   "speed_setpoint_rad_s": K.IN_W_SET, "surface_speed_rad_s": K.IN_W_SURF}
+                   "speed_setpoint_rad_s": K.IN_W_SET, "surface_speed_rad_s": K.IN_W_SURF,
+                   "wob_n": K.IN_WOB}
 MODE_NAMES = {v: k for k, v in TD_MODES.items()}
 
 
@@ -71,6 +72,14 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
     p[K.P_W_REF] = br.velocity_scale_rad_s
     p[K.P_A1] = br.a1
     p[K.P_A2] = br.a2
+    try:
+        p[K.P_BIT_LAW] = FL.law_code(br.friction_law)
+    except KeyError as exc:
+        raise ConfigError("bit_rock.friction_law", exc.args[0]) from None
+    for slot, attr in FL.SCENE_PARAMS.items():
+        p[slot] = getattr(br, attr)
+    if br.friction_law == "karnopp" and br.mu_s < br.mu_k:
+        raise ConfigError("bit_rock.mu_s", f"static friction {br.mu_s:g} is below the kinetic mu_k {br.mu_k:g}")
     p[K.P_K_ROP] = br.rop_coefficient_m_n if br.rop_law == "depth_of_cut" else 0.0
     p[K.P_WOB0] = br.wob_threshold_n
     p[K.P_W_EPS] = 0.05
@@ -187,6 +196,12 @@ class AxialTorsionalModel:
     def set_top_drive_mode(self, mode: str) -> None:
         self.prm[K.P_TD_MODE] = TD_MODES[mode]
 
+    def wob_imposed(self) -> bool:
+        return bool(self.prm[K.P_WOB_IMPOSED] != 0.0)
+
+    def impose_wob(self) -> None:
+        self.prm[K.P_WOB_IMPOSED] = 1.0
+
     def hold_voltage(self, t: float) -> None:
         if self.top_drive_mode() == "voltage":
             self.set_input(K.IN_VOLT, self.steady_voltage_v, t, 0.0)
@@ -247,7 +262,9 @@ class AxialTorsionalModel:
         node_tq = ft + nd[:, K.N_CT] * w
         tq_bit = 0.0
         if wob > 0 and p[K.P_BIT_ON]:
-            tq_bit = float(tob(wob, w, p[K.P_R_BIT], p[K.P_MU_D], p[K.P_W_REF], p[K.P_A1], p[K.P_A2]))
+            # steady rotation: the sliding torque (t_app only matters to a law holding a stuck bit: at
+            # rest with no twist it applies none)
+            tq_bit = float(FL.bit_friction_call(wob, w, 0.0, nd[n, K.N_J], p))
         torque = np.cumsum(node_tq[::-1])[::-1][1:] + tq_bit  # drilling-sense torque in element e
         y[base + 3] = -torque / el[:, K.E_KT]
         y[K.TOP + K.NODE * np.arange(n + 1) + 1] = w
@@ -270,7 +287,8 @@ class AxialTorsionalModel:
         else:
             y[self.idx_gap] = -ic.clearance_m
         self.hole_depth0_m = float(self.node_md_m[-1] - y[self.idx_gap])
-        for k, val in ((K.IN_V_HOOK, 0.0), (K.IN_VOLT, self.steady_voltage_v), (K.IN_W_SET, w), (K.IN_W_SURF, w)):
+        for k, val in ((K.IN_V_HOOK, 0.0), (K.IN_VOLT, self.steady_voltage_v), (K.IN_W_SET, w), (K.IN_W_SURF, w),
+                       (K.IN_WOB, wob)):
             self.inp[4 * k: 4 * k + 4] = (val, val, 0.0, 0.0)
         self.z_hook_m = 0.0
         return y

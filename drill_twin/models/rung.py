@@ -13,7 +13,7 @@ import numpy as np
 
 from drill_twin.errors import ConfigError
 
-SETPOINTS = ("hook_velocity_m_s", "motor_voltage_v", "speed_setpoint_rad_s", "surface_speed_rad_s")
+SETPOINTS = ("hook_velocity_m_s", "motor_voltage_v", "speed_setpoint_rad_s", "surface_speed_rad_s", "wob_n")
 """SI setpoints a rung takes (the twin converts rpm at its edge)."""
 TOP_DRIVE_MODE_OF = {"motor_voltage_v": "voltage", "speed_setpoint_rad_s": "rpm", "surface_speed_rad_s": "kinematic"}
 """Giving one of these setpoints selects that top-drive mode."""
@@ -59,6 +59,12 @@ class TwinModel(Protocol):
 
     def set_top_drive_mode(self, mode: str) -> None:
         """Switch the top-drive boundary (the caller restarts the integrator)."""
+
+    def wob_imposed(self) -> bool:
+        """True when the WOB is the setpoint wob_n (e.g. a measured one), not the bit-rock contact law."""
+
+    def impose_wob(self) -> None:
+        """From now on the WOB is the setpoint wob_n (the caller restarts the integrator)."""
 
     def hold_voltage(self, t: float) -> None:
         """In voltage mode, set the voltage that holds the present steady state (initial state)."""

@@ -11,28 +11,32 @@ from drill_twin.models.outputs import TWIN_OUTPUTS
 from drill_twin.models.rung import TOP_DRIVE_MODE_OF, TwinModel, build_model
 from drill_twin.scene.model import Scene
 from drill_twin.solve.bdf import BDFIntegrator, Snapshot
+from drill_twin.twin.frame_driver import run_frames
 from drill_twin.twin.indicators import StickSlipMonitor
 
 RAD_S_TO_RPM = 30.0 / np.pi
-SETPOINT_NAMES = ("hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm")
-# twin setpoint -> (rung setpoint name, one of drill_twin.models.rung.SETPOINTS; factor to SI)
+SETPOINT_NAMES = ("hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm", "wob_n")
+# twin setpoint -> (rung setpoint, drill_twin.models.rung.SETPOINTS, factor to SI)
 _SETPOINTS = {
     "hook_velocity_m_s": ("hook_velocity_m_s", 1.0),
     "motor_voltage_v": ("motor_voltage_v", 1.0),
     "rpm_setpoint": ("speed_setpoint_rad_s", 1.0 / RAD_S_TO_RPM),
     "surface_rpm": ("surface_speed_rad_s", 1.0 / RAD_S_TO_RPM),
+    "wob_n": ("wob_n", 1.0),
 }
 
 
 @dataclass
 class Setpoints:
     """Rig inputs for the next frame; None leaves a setpoint as it is. Giving motor_voltage_v,
-    rpm_setpoint (rpm) or surface_rpm (rpm) also selects that top-drive mode."""
+    rpm_setpoint (rpm) or surface_rpm (rpm) also selects that top-drive mode; giving wob_n imposes the WOB
+    from then on."""
 
     hook_velocity_m_s: float | None = None  # + down
     motor_voltage_v: float | None = None
     rpm_setpoint: float | None = None
     surface_rpm: float | None = None
+    wob_n: float | None = None  # imposes the WOB at the bit (e.g. a measured one) instead of the contact law
 
     @classmethod
     def from_mapping(cls, values: dict) -> "Setpoints":
@@ -126,6 +130,9 @@ class Twin:
             if not np.isfinite(val):
                 raise InputError(f"setpoint {name} is not a finite number ({val})")
             val *= factor
+            if key == "wob_n" and not m.wob_imposed():
+                m.impose_wob()
+                restart = True
             mode = TOP_DRIVE_MODE_OF.get(key)
             if mode is not None and m.top_drive_mode() != mode:
                 m.set_top_drive_mode(mode)
@@ -164,16 +171,11 @@ class Twin:
         return out
 
     def run(self, duration_s: float, setpoints=None, callback=None) -> dict:
-        """Advance in frames over duration_s; returns {name: array} of the frame outputs."""
+        """Advance in frames over duration_s (twin.frame_driver.run_frames); returns {name: array} of the
+        frame outputs. `setpoints` apply at the first frame; callback(i, outputs) after each frame."""
         n = int(round(duration_s / self.frame_s))
-        rec = {name: np.empty(n) for name in ("t_s",) + TWIN_OUTPUTS}
-        for i in range(n):
-            out = self.advance(self.frame_s, setpoints if i == 0 else None)
-            for name in rec:
-                rec[name][i] = out[name]
-            if callback is not None:
-                callback(i, out)
-        return rec
+        return run_frames(self, n, lambda k, t: setpoints if k == 0 else None, on_frame=callback,
+                          names=("t_s",) + TWIN_OUTPUTS)
 
     # -- state -------------------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
