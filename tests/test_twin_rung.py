@@ -50,6 +50,12 @@ class Pendulum:
     def hold_voltage(self, t):
         pass
 
+    def wob_imposed(self):
+        return False
+
+    def impose_wob(self):
+        raise AssertionError("the pendulum has no bit")
+
     def rhs(self, t, y, yd):
         yd[0] = self.setpoint("surface_speed_rad_s", t)
         yd[1] = y[2]
