@@ -107,10 +107,32 @@ def msgdef(typename: str) -> str:
     return text
 
 
+def _char_as_uint8(desc):
+    kind, args = desc
+    if kind == Nodetype.BASE:
+        return (kind, ("uint8", *args[1:])) if args[0] == "char" else desc
+    if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+        return (kind, (_char_as_uint8(args[0]), args[1]))
+    return desc
+
+
+@lru_cache(maxsize=1)
+def _ros_hash_view():
+    """The typestore's field definitions as ROS 2's type description sees them: rosidl maps `char` to
+    FIELD_TYPE_UINT8, rosbags hashes it with a char type id of its own (rmw_dds_common/Gid, std_msgs/Char,
+    service_msgs/ServiceEventInfo would get other hashes than ROS gives them)."""
+    from types import SimpleNamespace
+
+    defs = {name: (consts, [(f, _char_as_uint8(d)) for f, d in flds])
+            for name, (consts, flds) in typestore().fielddefs.items()}
+    return SimpleNamespace(fielddefs=defs)
+
+
 @lru_cache(maxsize=None)
 def type_hash(typename: str) -> str:
-    """REP-2011 RIHS01 hash of the type description, as ROS 2 Jazzy puts in USER_DATA and bags."""
-    return typestore().hash_rihs01(normalize(typename))
+    """REP-2011 RIHS01 hash of the type description, as ROS 2 Jazzy puts in USER_DATA and bags (rosbags'
+    algorithm over the definitions with char as uint8, as rosidl_generator_type_description does)."""
+    return Typestore.hash_rihs01(_ros_hash_view(), normalize(typename))
 
 
 def _default(desc) -> Any:

@@ -31,47 +31,19 @@ import gc
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-try:
-    import rclpy
-    from builtin_interfaces.msg import Time
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from drill_twin_msgs.msg import DrillState, StickSlip
-    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-    from rclpy.exceptions import ParameterException
-    from rclpy.node import Node
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    from rclpy.serialization import serialize_message
-    from rosgraph_msgs.msg import Clock
-    from std_msgs.msg import Float64
-
-    HAVE_RCLPY = True
-except ImportError:
-    from drill_twin.ros import rclpy_compat as rclpy
-    from drill_twin.ros.rclpy_compat.executors import ExternalShutdownException, SingleThreadedExecutor
-    from drill_twin.ros.rclpy_compat.exceptions import ParameterException
-    from drill_twin.ros.rclpy_compat.msgs.builtin_interfaces import Time
-    from drill_twin.ros.rclpy_compat.msgs.diagnostic_msgs import DiagnosticArray, DiagnosticStatus, KeyValue
-    from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState, StickSlip
-    from drill_twin.ros.rclpy_compat.msgs.rcl_interfaces import (
-        FloatingPointRange,
-        IntegerRange,
-        ParameterDescriptor,
-    )
-    from drill_twin.ros.rclpy_compat.msgs.rosgraph_msgs import Clock
-    from drill_twin.ros.rclpy_compat.msgs.std_msgs import Float64
-    from drill_twin.ros.rclpy_compat.node import Node
-    from drill_twin.ros.rclpy_compat.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-    def serialize_message(msg) -> bytes:
-        return msg.serialize(use_version_2=False)   # XCDR1 = ROS 2 CDR, equal to rosbags' bytes
-
-    HAVE_RCLPY = False
+from drill_twin.ros import middleware
+from drill_twin.ros.middleware import (HAVE_RCLPY, NO_SIGNAL_HANDLERS, Clock, DiagnosticArray,  # noqa: F401
+                                       DiagnosticStatus, DrillState, DurabilityPolicy, ExternalShutdownException,
+                                       FloatingPointRange, Float64, HistoryPolicy, IntegerRange, KeyValue, Node,
+                                       ParameterDescriptor, ParameterException, QoSProfile, ReliabilityPolicy,
+                                       SingleThreadedExecutor, StickSlip, Time, rclpy, serialize_message)
 
 from drill_twin.errors import ConfigError, DrillTwinError, SolverError
 from drill_twin.interfaces.twin_messages import (DEFAULT_FRAME_ID, SCALAR_OUTPUTS, drill_state_fields, fill,
@@ -253,13 +225,15 @@ class DrillTwinNode(Node):
         self.recorder = None
         if p["recording.path"]:
             self._open_recording(p["recording.path"])
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self)
+        # rclpy's Node.executor holds only a weak reference: the node keeps the executor alive itself
+        self._spin_executor = SingleThreadedExecutor()
+        self._spin_executor.add_node(self)
+        self._stop = threading.Event()      # set by SIGINT/SIGTERM (main): the loop ends before rclpy does
         self.get_logger().info(
             f"scene {scene.name} ({scene_path}), {self.fidelity} with {self.twin.model.neq} states, step "
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
             f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}, on "
-            f"{'rclpy' if HAVE_RCLPY else 'the drill_twin DDS layer (no rclpy)'}")
+            f"{middleware.DESCRIPTION}")
 
     def _warm_up_solver(self) -> None:
         """Two throwaway frames (one with a setpoint step), then back to the start: loads the numba caches
@@ -315,6 +289,9 @@ class DrillTwinNode(Node):
         for name, default, desc in specs:
             self._params[name] = self.declare_parameter(name, default, desc).value
         p = self._params
+        for name, value in p.items():
+            if value is None:   # rcl: `[]` in a params file or -p sets no value (the default is not used)
+                raise ConfigError(name, "not set: an empty list [] gives no value (give one or leave it out)")
         choices = {"overrun_policy": POLICIES, "timeout_action": TIMEOUT_ACTIONS, "limit_action": LIMIT_ACTIONS}
         for name, allowed in choices.items():
             if p[name] not in allowed:
@@ -341,8 +318,8 @@ class DrillTwinNode(Node):
     def run(self) -> None:
         """Paced loop until shutdown (or duration_s of simulated time): wait for the deadline while the
         executor delivers setpoints, then one frame."""
-        ex = self.executor
-        while rclpy.ok():
+        ex = self._spin_executor
+        while rclpy.ok() and not self._stop.is_set():
             if self.duration_ns and self.stepper.sim_ns >= self.duration_ns:
                 break
             if not self.pacer.started:
@@ -574,36 +551,82 @@ class DrillTwinNode(Node):
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             Path(path).write_text(json.dumps(data, allow_nan=True) + "\n")
 
+    def request_stop(self) -> None:
+        """Ask the paced loop to end after the current frame (safe from a signal handler)."""
+        self._stop.set()
+
     def destroy_node(self):
         self.close()
         try:
-            self.executor.remove_node(self)
+            self._spin_executor.remove_node(self)
+            self._spin_executor.shutdown()
         except Exception:  # noqa: BLE001
             pass
         return super().destroy_node()
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _init_error_types() -> tuple:
+    """Exceptions rclpy.init raises for bad --ros-args / params files (rcl's parser): RCLError on rclpy."""
+    if not HAVE_RCLPY:
+        return (DrillTwinError,)
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _impl
+
+    return (DrillTwinError, _impl.RCLError)
+
+
 def main(args: list[str] | None = None, prog: str = "drill_twin_node") -> int:
     """`ros2 run drill_twin drill_twin_node [--ros-args ...]`: run until SIGINT/SIGTERM (or duration_s).
-    Returns the exit status: 0, or 2 after a one-line error (scene, parameters)."""
-    rclpy.init(args=args)
+    Returns the exit status: 0, or 2 after a one-line error (scene, parameters, middleware).
+
+    Shutdown order, the same on rclpy and on the fallback layer: the middleware's own signal handlers are
+    off (SignalHandlerOptions.NO); SIGINT/SIGTERM only ask the loop to stop, so it ends between frames, the
+    node closes its recording and stats file and logs its summary while the context (and /rosout) is still
+    valid, is destroyed (no publisher left), and only then the context shuts down. Nothing publishes into a
+    dead context, and the exit status is 0. A third signal during that shutdown exits at once (130).
+    (Jazzy's rclpy.init() returns None: the `with rclpy.init():` form of the examples is rclpy 8+, so
+    try/finally does its job here.)"""
+    if middleware.ERROR:
+        print(f"{prog}: error: {middleware.ERROR}", file=sys.stderr)
+        return 2
     node = None
+    signals: list[int] = []
+
+    def on_signal(signum, _frame):
+        signals.append(signum)
+        if len(signals) >= 3:
+            os._exit(130)
+        if node is not None:
+            node.request_stop()
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in STOP_SIGNALS}
     rc = 0
     try:
-        node = DrillTwinNode()
-        node.run()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (DrillTwinError, ParameterException) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        rc = 2
+        try:
+            rclpy.init(args=args, signal_handler_options=NO_SIGNAL_HANDLERS)
+        except _init_error_types() as exc:
+            print(f"{prog}: error: {str(exc).strip().splitlines()[0] if str(exc).strip() else exc!r}",
+                  file=sys.stderr)
+            return 2
+        try:
+            node = DrillTwinNode()
+            if signals:                     # a signal came while the node was being built
+                node.request_stop()
+            node.run()
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except (DrillTwinError, ParameterException) as exc:
+            print(f"{prog}: error: {exc}", file=sys.stderr)
+            rc = 2
+        finally:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     finally:
-        if node is not None:
-            try:
-                node.destroy_node()
-            except KeyboardInterrupt:
-                node.destroy_node()
-        rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return rc
 
 

@@ -8,15 +8,24 @@ from typing import Any
 
 import yaml
 
+from drill_twin.errors import ConfigError
+
 from . import logging as _logging
 
 
-def _parse_value(text: str) -> Any:
-    """`-p name:=value` values are YAML scalars/lists, as rcl parses them."""
+def _parse_value(text: str, name: str = "") -> Any:
+    """`-p name:=value` values are YAML scalars/lists, as rcl parses them (`~` is the string "~", `[]` is
+    not set, a list of mixed types or an empty value is an error)."""
+    from .parameter import RclValueError, parse_rcl_yaml, rcl_value
+
+    if not text.strip():
+        raise ConfigError(f"-p {name}:=", "rcl cannot parse this parameter override: no value")
     try:
-        return yaml.safe_load(text)
+        return rcl_value(parse_rcl_yaml(text), name)
     except yaml.YAMLError:
         return text
+    except RclValueError as exc:
+        raise ConfigError(f"-p {name}:={text}", f"rcl cannot parse this parameter override: {exc}") from None
 
 
 def parse_ros_args(args: list[str] | None) -> dict:
@@ -37,7 +46,7 @@ def parse_ros_args(args: list[str] | None) -> dict:
             out["params_files"].append(next(it))
         elif a in ("-p", "--param"):
             name, _, value = next(it).partition(":=")
-            out["params"][name] = _parse_value(value)
+            out["params"][name] = _parse_value(value, name)
         elif a in ("-r", "--remap"):
             src, _, dst = next(it).partition(":=")
             out["remaps"].append((src, dst))
@@ -68,6 +77,9 @@ class Context:
             if self._ok:
                 raise RuntimeError("Context.init() must only be called once")
             self.args = parse_ros_args(list(args) if args is not None else None)
+            from .parameter import load_parameter_file
+            for path in self.args["params_files"]:   # rcl_init parses every params file (errors here)
+                load_parameter_file(path, None)
             self.domain_id = domain_id if domain_id is not None else domain_id_from_env()
             level = self.args["log_level"]
             if level:

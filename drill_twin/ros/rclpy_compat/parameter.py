@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 from pathlib import Path
+import re
 from typing import Any
 
 import yaml
@@ -81,12 +82,62 @@ class Parameter:
         return f"Parameter({self._name!r}, {self._type_.name}, {self._value!r})"
 
 
+class RclValueError(ValueError):
+    """A parameter value rcl's YAML parser rejects (no value, a list of mixed types)."""
+
+
+class _RclLoader(yaml.SafeLoader):
+    """YAML as rcl_yaml_param_parser reads parameter values: a null scalar (`~`, `null`) is the string
+    it spells, an empty value is an error, `1e3` is a double (PyYAML's YAML 1.1 would make it a string)."""
+
+
+def _null_as_text(loader, node):
+    if node.value == "":
+        raise RclValueError(f"no value at line {node.start_mark.line + 1}")
+    return node.value
+
+
+_RclLoader.add_constructor("tag:yaml.org,2002:null", _null_as_text)
+_RclLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+_SCALAR_KINDS = ((bool, "bool"), (int, "integer"), (float, "double"), (str, "string"))
+
+
+def _kind(v: Any) -> str:
+    for typ, name in _SCALAR_KINDS:
+        if isinstance(v, typ):
+            return name
+    return type(v).__name__
+
+
+def rcl_value(value: Any, where: str = "") -> Any:
+    """A loaded YAML value as rcl makes it a parameter: lists must hold one scalar type (rcl rejects the
+    file otherwise), an empty list is not set (None)."""
+    if isinstance(value, list):
+        if not value:
+            return None
+        kinds = [_kind(v) for v in value]
+        if any(k not in ("bool", "integer", "double", "string") for k in kinds):
+            raise RclValueError(f"{where}: a parameter list holds scalars only, not {value!r}")
+        if len(set(kinds)) > 1:
+            raise RclValueError(f"{where}: sequence should be of same type ({value!r} mixes "
+                                f"{' and '.join(sorted(set(kinds)))}); rcl rejects this")
+    return value
+
+
+def parse_rcl_yaml(text: str) -> Any:
+    """YAML text loaded the way rcl reads parameter files and `-p name:=value` values."""
+    return yaml.load(text, Loader=_RclLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 def _flatten(prefix: str, tree: Any, out: dict[str, Any]) -> None:
     if isinstance(tree, dict):
         for key, sub in tree.items():
             _flatten(f"{prefix}.{key}" if prefix else str(key), sub, out)
     else:
-        out[prefix] = tree
+        out[prefix] = rcl_value(tree, prefix)
 
 
 def _node_matches(pattern: str, fq_name: str) -> bool:
@@ -105,16 +156,19 @@ def _node_matches(pattern: str, fq_name: str) -> bool:
     return len(p_parts) == len(n_parts) and all(p in ("*", n) for p, n in zip(p_parts, n_parts))
 
 
-def load_parameter_file(path: str | Path, fq_node_name: str) -> dict[str, Any]:
+def load_parameter_file(path: str | Path, fq_node_name: str | None) -> dict[str, Any]:
     """Parameters in a ROS 2 params YAML that apply to `fq_node_name` ('/drill_twin'), flattened
-    with dots; later matching sections override earlier ones."""
+    with dots; later matching sections override earlier ones. None: every section is checked (as
+    rcl_init does with each --params-file) and nothing is returned."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = parse_rcl_yaml(path.read_text())
     except OSError as exc:
         raise ConfigError(str(path), f"cannot read parameter file ({exc.strerror})") from None
     except yaml.YAMLError as exc:
         raise ConfigError(str(path), f"not valid YAML ({exc})") from None
+    except RclValueError as exc:
+        raise ConfigError(str(path), f"rcl cannot parse this params file: {exc}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -124,10 +178,13 @@ def load_parameter_file(path: str | Path, fq_node_name: str) -> dict[str, Any]:
     def walk(prefix: str, tree: dict) -> None:
         for key, sub in tree.items():
             if key == "ros__parameters":
-                if _node_matches(prefix or "/", fq_node_name):
+                if fq_node_name is None or _node_matches(prefix or "/", fq_node_name):
                     if not isinstance(sub, dict):
                         raise ConfigError(f"{prefix}.ros__parameters", "must be a mapping")
-                    _flatten("", sub, params)
+                    try:
+                        _flatten("", sub, params)
+                    except RclValueError as exc:
+                        raise ConfigError(str(path), f"rcl cannot parse this params file: {exc}") from None
             elif isinstance(sub, dict):
                 key = str(key)
                 walk(key if key.startswith("/") and not prefix else f"{prefix}/{key.strip('/')}", sub)
@@ -135,4 +192,4 @@ def load_parameter_file(path: str | Path, fq_node_name: str) -> dict[str, Any]:
                 raise ConfigError(f"{prefix}/{key}", "expected a node name mapping holding 'ros__parameters'")
 
     walk("", data)
-    return params
+    return params if fq_node_name is not None else {}
