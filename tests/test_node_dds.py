@@ -41,11 +41,19 @@ def unique_domain() -> int:
     return random.Random(os.getpid() ^ time.time_ns()).choice(choices)
 
 
-@pytest.fixture(scope="module")
-def ros_env():
-    """Test-unique ROS domain (random in 1..99 or 200..232, apart from test_dds_layer's 100..199), loopback only."""
+@pytest.fixture(scope="module", params=["fallback", "rclpy"])
+def ros_env(request):
+    """Test-unique ROS domain (random in 1..99 or 200..232, apart from test_dds_layer's 100..199), loopback
+    only; the node runs on the middleware of the parameter (rclpy: real rclpy on Fast DDS, skipped where
+    the ROS extra is not installed), this test process listens through the fallback layer (Cyclone), and
+    the setpoint publisher process is real rclpy where it is installed: each side is probed from the other."""
+    if request.param == "rclpy":
+        from conftest import rclpy_or_skip
+
+        rclpy_or_skip()
     domain = unique_domain()
     with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("DRILL_TWIN_MIDDLEWARE", request.param)
         mp.setenv("ROS_DOMAIN_ID", str(domain))
         mp.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         for var in ("CYCLONEDDS_URI", "ROS_STATIC_PEERS", "ROS_LOCALHOST_ONLY"):
@@ -181,9 +189,14 @@ def applied_inputs(bag_path):
     return bag, frames
 
 
+def test_node_runs_on_the_requested_middleware(profile_run, ros_env):
+    said = {"rclpy": "on rclpy (", "fallback": "on the drill_twin DDS layer over Cyclone DDS (DRILL_TWIN_MIDDLEWARE=fallback)"}
+    assert said[ros_env["DRILL_TWIN_MIDDLEWARE"]] in profile_run["log"], profile_run["log"]
+
+
 def test_node_exits_cleanly_on_sigint_with_a_complete_recording(profile_run):
     assert profile_run["rc"] == 0, profile_run["log"]
-    assert "Traceback" not in profile_run["log"]
+    assert "Traceback" not in profile_run["log"] and "Failed to publish" not in profile_run["log"]
     from drill_twin.bag import BagReader
 
     bag = BagReader(profile_run["bag"], allow_truncated=False)   # summary written: closed properly
@@ -305,7 +318,7 @@ def _inputs_after(run, t_wall):
 
 def test_node_exits_cleanly_on_sigterm(bad_run):
     assert bad_run["rc"] == 0, bad_run["log"]
-    assert "Traceback" not in bad_run["log"]
+    assert "Traceback" not in bad_run["log"] and "Failed to publish" not in bad_run["log"]
 
 
 @pytest.mark.parametrize("reason", ["nan", "inf", "out_of_limits"])
