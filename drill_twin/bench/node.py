@@ -1,13 +1,16 @@
-"""`drill-twin bench node`: the ROS node drill_twin in real time, measured from inside and outside.
+"""`drill-twin bench node`: the ROS node drill_twin in real time, measured from inside and outside, on
+real rclpy and on the fallback DDS layer side by side (--middleware), plus counted clean stops (--stops).
 
-The node runs as its own process (python -m drill_twin.ros.node) on the default scene at 100 Hz, real time,
-over Cyclone DDS on loopback (a bench-only domain id). This process changes the hook-velocity setpoint
+The node runs as its own process (python -m drill_twin.ros.node, DRILL_TWIN_MIDDLEWARE=rclpy|fallback) on
+the default scene at 100 Hz, real time, on loopback (a bench-only domain id); this process is the same
+Cyclone DDS client for both, so the numbers compare the node's middleware alone. This process changes the hook-velocity setpoint
 every --setpoint-every seconds (a tiny alternating step, so the solver re-initialises as it does for a
 real command) and times when the first state carrying the new value arrives: setpoint-to-output latency.
 The node's pacer reports RTF, load, tick lateness (start after the deadline), frame work time and
-overruns (written by its stats_file at exit). Goals (issue 4): RTF 1.00 held, p99 lateness <= 5 ms, no
-overruns after warm-up, latency of one period. Writes node.json, node.md and node.png (lateness
-histogram) to --out.
+overruns (written by its stats_file at exit). Goals (issues 4, 11): RTF 1.00 held, p99 lateness <= 5 ms,
+no overruns after warm-up, setpoint-to-output latency p99 <= 15 ms, and --stops N SIGINT and N SIGTERM
+stops that all exit 0 (drill_twin.bench.node_stops). Writes node.json, node.md and node.png (lateness
+histograms) to --out.
 """
 from __future__ import annotations
 
@@ -29,6 +32,8 @@ NAME = "node"
 HELP = "ROS node at 100 Hz on the default scene: RTF, load, lateness percentiles, latency (goal p99 <= 5 ms)"
 GOAL_P99_LATENESS_S = 5e-3
 GOAL_RTF_TOL = 0.005
+GOAL_P99_LATENCY_S = 15e-3
+MIDDLEWARES = ("rclpy", "fallback")
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -45,6 +50,21 @@ def add_arguments(parser) -> None:
                         help="first seconds excluded from the after-warm-up numbers (default 2)")
     parser.add_argument("--setpoint-every", type=float, default=0.5, metavar="S",
                         help="period of the hook-velocity steps used for the latency (default 0.5)")
+    parser.add_argument("--middleware", default="auto", choices=("auto", "both", *MIDDLEWARES),
+                        help="the node on real rclpy, on the fallback DDS layer, or both one after the other "
+                             "(default auto: both where rclpy and drill_twin_msgs import, else fallback, said so)")
+    parser.add_argument("--stops", type=int, default=20, metavar="N",
+                        help="then start and stop the node N times with SIGINT and N times with SIGTERM on each "
+                             "middleware and count exits with status 0 (default 20; 0: skip)")
+
+
+def rclpy_status() -> str:
+    """'' when a fresh interpreter runs the node on rclpy, else the reason it would not."""
+    code = "from drill_twin.ros import middleware as m; print(m.NAME if m.NAME == 'rclpy' else m.REASON)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env=dict(os.environ, DRILL_TWIN_MIDDLEWARE="auto"), timeout=120)
+    out = r.stdout.strip().splitlines()
+    return "" if out and out[-1] == "rclpy" else (out[-1] if out else r.stderr.strip()[-300:])
 
 
 def _pct(x, qs):
@@ -55,7 +75,7 @@ def _pct(x, qs):
 
 
 def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_s: float,
-            setpoint_every_s: float, out: Path) -> dict:
+            setpoint_every_s: float, out: Path, middleware: str = "fallback") -> dict:
     from drill_twin.ros import rclpy_compat as rclpy
     from drill_twin.ros.node import resolve_scene_path
     from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState
@@ -68,9 +88,10 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
     v0 = float(sc.section("setpoints").hook_velocity_m_s)
     domain = 150 + os.getpid() % 50
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               PYTHONPATH=str(REPO_ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+               PYTHONPATH=str(REPO_ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               DRILL_TWIN_MIDDLEWARE=middleware)
     env.pop("CYCLONEDDS_URI", None)
-    stats_path = out / "node_stats.json"
+    stats_path = out / f"node_stats_{middleware}.json"
     if stats_path.exists():
         stats_path.unlink()
     cmd = [sys.executable, "-m", "drill_twin.ros.node", "--ros-args",
@@ -81,7 +102,7 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
     load_before = os.getloadavg()
     old_domain = os.environ.get("ROS_DOMAIN_ID")
     os.environ["ROS_DOMAIN_ID"] = str(domain)
-    log_path = out / "node.log"
+    log_path = out / f"node_{middleware}.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen(cmd, env=env, cwd=str(REPO_ROOT), stdout=log, stderr=subprocess.STDOUT)
     rclpy.init(args=["bench"])
@@ -151,7 +172,7 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
     pace = stats["pacing"]
     qs = (50, 90, 99, 99.9)
     r = {
-        "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
+        "middleware": middleware, "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
         "policy": policy, "warmup_s": warmup_s, "setpoint_every_s": setpoint_every_s,
         "pacing": pace,
         "lateness_after_warmup_s": {**_pct(late_w, qs), "max": float(late_w.max()) if late_w.size else float("nan")},
@@ -174,11 +195,12 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
         "p99_lateness_le_5ms": bool(p99 <= GOAL_P99_LATENESS_S),
         "no_overruns_after_warmup": pace["overruns_after_warmup"] == 0,
         "latency_within_one_period": bool(r["latency_s"]["p99"] <= period_s + r["work_after_warmup_s"]["p99"] + 2e-3),
+        "latency_p99_le_15ms": bool(r["latency_s"]["p99"] <= GOAL_P99_LATENCY_S),
     }
     return r
 
 
-def markdown(r: dict) -> str:
+def markdown_one(r: dict) -> str:
     ms = lambda s: f"{1e3 * s:.2f}"  # noqa: E731
     p, la, wk, lt, sub = r["pacing"], r["lateness_after_warmup_s"], r["work_after_warmup_s"], r["latency_s"], \
         r["subscriber"]
@@ -186,10 +208,10 @@ def markdown(r: dict) -> str:
     yes = lambda b: "met" if b else "NOT met"  # noqa: E731
     m = r["machine"]
     lines = [
-        f"# bench node: drill_twin node in real time, {1 / r['period_s']:g} Hz, scene {r['scene']}",
+        f"## node on {r['middleware']}: {1 / r['period_s']:g} Hz, scene {r['scene']}",
         "",
         f"{r['duration_s']:g} s of real time, {r['states']} states, overrun policy {r['policy']}; the node is its own "
-        f"process on Cyclone DDS (loopback), this process steps the hook-velocity setpoint every "
+        f"process on {r['middleware']} (loopback), this process (Cyclone DDS) steps the hook-velocity setpoint every "
         f"{r['setpoint_every_s']:g} s ({r['latency_s']['setpoints_sent']} steps). "
         f"After-warm-up numbers leave out the first {r['warmup_s']:g} s.",
         "",
@@ -218,27 +240,80 @@ def markdown(r: dict) -> str:
         "",
         f"Goals: RTF 1.00 held after warm-up (within {GOAL_RTF_TOL}): {yes(g['rtf_held'])}; p99 lateness <= 5 ms: "
         f"{yes(g['p99_lateness_le_5ms'])}; no overruns after warm-up: {yes(g['no_overruns_after_warmup'])}; "
-        f"latency within one period (+ frame work p99 + 2 ms transport): {yes(g['latency_within_one_period'])}.",
+        f"latency within one period (+ frame work p99 + 2 ms transport): {yes(g['latency_within_one_period'])}; "
+        f"latency p99 <= 15 ms: {yes(g['latency_p99_le_15ms'])}.",
         "",
         f"Solver: {r['solver']}. Stamps monotonic: {r['stamps_monotonic']}.",
         f"Machine: {m['system']}, Python {m['python']}; load average before {m['load_average_before'][0]:.2f}, "
         f"after {m['load_average_after'][0]:.2f} (other work on the machine shows up as lateness).",
-        f"Reproduce: `drill-twin bench node --duration {r['duration_s']:g}`",
         "",
     ]
     return "\n".join(lines)
 
 
-def plot(r: dict, path: Path) -> None:
+def markdown(res: dict) -> str:
+    """Both middlewares side by side, then each in detail, then the stop counts."""
+    ms = lambda s: f"{1e3 * s:.2f}"  # noqa: E731
+    runs = res["runs"]
+    names = list(runs)
+    any_r = runs[names[0]]
+    lines = [f"# bench node: drill_twin node in real time, {1 / any_r['period_s']:g} Hz, scene {any_r['scene']}", ""]
+    if res.get("rclpy_missing"):
+        lines += [f"**rclpy not measured**: {res['rclpy_missing']}", ""]
+    lines += ["| | " + " | ".join(names) + " |", "|---|" + "---:|" * len(names)]
+    rows = [("RTF after warm-up (goal 1.00 +- 0.005)", lambda r: f"{r['pacing']['rtf_after_warmup']:.4f}"),
+            ("p99 tick lateness, ms (goal <= 5)", lambda r: ms(r["lateness_after_warmup_s"]["p99"])),
+            ("max tick lateness, ms", lambda r: ms(r["lateness_after_warmup_s"]["max"])),
+            ("p99 frame work, ms", lambda r: ms(r["work_after_warmup_s"]["p99"])),
+            ("setpoint-to-output latency p50 / p99, ms (goal p99 <= 15)",
+             lambda r: f"{ms(r['latency_s']['p50'])} / {ms(r['latency_s']['p99'])}"),
+            ("overruns after warm-up", lambda r: str(r["pacing"]["overruns_after_warmup"])),
+            ("subscriber rate, Hz", lambda r: f"{r['subscriber']['rate_hz']:.2f}")]
+    for label, f in rows:
+        lines.append(f"| {label} | " + " | ".join(f(runs[n]) for n in names) + " |")
+    stops = res.get("stops") or {}
+    if stops:
+        lines.append("| clean stops SIGINT / SIGTERM (exit 0, no traceback, no publish into a dead context) | " +
+                     " | ".join(f"{stops[n]['SIGINT']['clean']}/{stops[n]['SIGINT']['runs']} / "
+                                f"{stops[n]['SIGTERM']['clean']}/{stops[n]['SIGTERM']['runs']}" if n in stops else "-"
+                                for n in names) + " |")
+    g = res["goals"]
+    lines += ["", "Goals: " + "; ".join(f"{k}: {'met' if v else 'NOT met'}" for k, v in g.items()) + ".", ""]
+    for n in names:
+        lines.append(markdown_one(runs[n]))
+    for n, per in stops.items():
+        for sig, c in per.items():
+            for f in c["failures"][:3]:
+                lines += [f"Stop failure ({n}, {sig}): rc {f['rc']}, ready {f['ready']}, {f['bad']}:", "```",
+                          f["log_tail"][-800:], "```"]
+    a = res["args"]
+    lines += [f"Reproduce: `drill-twin bench node --duration {a['duration']:g} --middleware {a['middleware']} "
+              f"--stops {a['stops']}`", ""]
+    return "\n".join(lines)
+
+
+def plot(res: dict, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    runs = res["runs"]
+    fig, axes = plt.subplots(len(runs), 2, figsize=(10, 4 * len(runs)), squeeze=False)
+    for ax, r in zip(axes, runs.values()):
+        _plot_one(r, ax)
+    any_r = next(iter(runs.values()))
+    fig.suptitle(f"drill_twin node, {any_r['scene']}, {1 / any_r['period_s']:g} Hz, {any_r['duration_s']:g} s: "
+                 + " vs ".join(runs))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _plot_one(r: dict, ax) -> None:
     n_warm = int(round(r["warmup_s"] / r["period_s"]))
     late = 1e3 * np.array(r["samples"]["lateness_s"][n_warm:])
     work = 1e3 * np.array(r["samples"]["work_s"][n_warm:])
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     top = max(float(np.max(late)) if late.size else 1.0, 6.0)
     bins = np.linspace(0.0, top, 120)
     ax[0].hist(late, bins=bins, color="C0")
@@ -248,19 +323,15 @@ def plot(r: dict, path: Path) -> None:
     ax[0].axvline(1e3 * GOAL_P99_LATENESS_S, color="C3", ls=":", label="goal p99 5 ms")
     ax[0].set_xlabel("tick lateness after the deadline, ms")
     ax[0].set_ylabel("ticks")
-    ax[0].set_title(f"lateness, {late.size} ticks after warm-up")
+    ax[0].set_title(f"{r['middleware']}: lateness, {late.size} ticks after warm-up")
     ax[0].legend(fontsize=8)
     ax[1].hist(work, bins=np.linspace(0.0, max(float(np.max(work)) if work.size else 1.0, 1e3 * r["period_s"]), 120),
                color="C2")
     ax[1].set_yscale("log")
     ax[1].axvline(1e3 * r["period_s"], color="C3", ls=":", label="period")
     ax[1].set_xlabel("frame work (advance + publish), ms")
-    ax[1].set_title(f"frame work, RTF {r['pacing']['rtf']:.4f}, load {100 * r['pacing']['load']:.1f} %")
+    ax[1].set_title(f"{r['middleware']}: frame work, RTF {r['pacing']['rtf']:.4f}, load {100 * r['pacing']['load']:.1f} %")
     ax[1].legend(fontsize=8)
-    fig.suptitle(f"drill_twin node, {r['scene']}, {1 / r['period_s']:g} Hz, {r['duration_s']:g} s")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def run(args) -> int:
@@ -272,7 +343,44 @@ def run(args) -> int:
         raise InputError(f"--warmup {args.warmup:g}: must be >= 0 and shorter than --duration")
     if not args.setpoint_every > 0:
         raise InputError(f"--setpoint-every {args.setpoint_every:g}: must be positive")
+    if args.stops < 0:
+        raise InputError(f"--stops {args.stops}: must be >= 0")
+    missing = rclpy_status() if args.middleware != "fallback" else ""
+    if missing and args.middleware in ("both", "rclpy"):
+        raise InputError(f"--middleware {args.middleware}: the node cannot run on rclpy here: {missing}")
+    names = {"auto": [m for m in MIDDLEWARES if m != "rclpy" or not missing], "both": list(MIDDLEWARES)}.get(
+        args.middleware, [args.middleware])
+    if missing and args.middleware == "auto":
+        print(f"bench node: rclpy not measured: {missing}", file=sys.stderr)
     out = output_folder(args.out)
-    r = measure(args.scene, args.duration, args.period, args.policy, args.warmup, args.setpoint_every, out)
-    write_report(out, "node", r, markdown, plot)
+    res = {"runs": {}, "stops": {}, "rclpy_missing": missing if args.middleware == "auto" else "",
+           "args": {"duration": args.duration, "middleware": args.middleware, "stops": args.stops}}
+    for mw in names:
+        print(f"bench node: {args.duration:g} s on {mw} ...", file=sys.stderr)
+        res["runs"][mw] = measure(args.scene, args.duration, args.period, args.policy, args.warmup,
+                                  args.setpoint_every, out, middleware=mw)
+    if args.stops:
+        from tqdm import tqdm
+
+        from drill_twin.bench.node_stops import bench_env, count_clean_stops
+        from drill_twin.ros.node import resolve_scene_path
+
+        scene = resolve_scene_path(args.scene).resolve()
+        env = bench_env(150 + os.getpid() % 50)
+        with tqdm(total=2 * args.stops * len(names), desc="clean stops", unit="stop") as bar:
+            for mw in names:
+                res["stops"][mw] = {
+                    sig.name: count_clean_stops(mw, sig, args.stops, scene, env, seed=int(sig),
+                                                progress=lambda _k: bar.update(1))
+                    for sig in (signal.SIGINT, signal.SIGTERM)}
+    goals = {}
+    for mw, r in res["runs"].items():
+        g = r["goals"]
+        goals[f"{mw}: RTF 1.00"] = g["rtf_held"]
+        goals[f"{mw}: p99 lateness <= 5 ms"] = g["p99_lateness_le_5ms"]
+        goals[f"{mw}: latency p99 <= 15 ms"] = g["latency_p99_le_15ms"]
+        if mw in res["stops"]:
+            goals[f"{mw}: all stops clean"] = all(c["clean"] == c["runs"] for c in res["stops"][mw].values())
+    res["goals"] = goals
+    write_report(out, "node", res, markdown, plot)
     return 0
