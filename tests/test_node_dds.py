@@ -127,6 +127,17 @@ def stop(proc, sig, timeout=10.0) -> int:
             proc.wait()
 
 
+READY = "] [drill_twin]: scene "   # the node's start-up line, logged right before its loop
+
+
+def wait_ready(log: Path, wait, timeout=60.0) -> None:
+    """Until the node's log says it is set up (its subscriptions exist earlier, during the warm-up)."""
+    t0 = time.monotonic()
+    while READY not in log.read_text():
+        assert time.monotonic() - t0 < timeout, f"the node did not start: {log.read_text()}"
+        wait()
+
+
 def stamp_ns(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
@@ -405,6 +416,7 @@ def test_use_sim_time_steps_in_lockstep_with_an_external_clock(ros_env, tmp_path
         while clock_pub.get_subscription_count() == 0 and time.monotonic() - t0 < 20.0:
             lis.spin(0.05, procs=[node])
         assert clock_pub.get_subscription_count() > 0
+        wait_ready(tmp_path / "node.out", lambda: lis.spin(0.05, procs=[node]))   # set up, in its loop
         lis.spin(0.5, procs=[node])
         start_ns = 100 * 10**9
         sim_ns = start_ns

@@ -12,13 +12,14 @@ import json
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import rclpy_or_skip
-from test_node_dds import PROCS, REPO, SCENE, stop, unique_domain
+from test_node_dds import PROCS, REPO, SCENE, stop, unique_domain, wait_ready
 
 PARAMS = REPO / "config" / "drill_twin.yaml"
 TYPES = {"/drill_twin/state": "drill_twin_msgs/msg/DrillState", "/drill_twin/stick_slip": "drill_twin_msgs/msg/StickSlip",
@@ -42,6 +43,8 @@ def probe_node(env, tmp: Path, node_args: list[str], seconds: float, probe_args=
     node = subprocess.Popen([sys.executable, "-m", "drill_twin.cli.main", "node", *node_args], env=env,
                             cwd=str(REPO), stdout=node_log, stderr=subprocess.STDOUT)
     try:
+        wait_ready(tmp / "node.out", lambda: (time.sleep(0.05), node.poll() is None or pytest.fail(
+            f"the node exited: {(tmp / 'node.out').read_text()}")))
         probe = subprocess.run([sys.executable, str(PROCS / "rclpy_probe.py"), str(seconds), *probe_args],
                                env=env, cwd=str(REPO), capture_output=True, text=True, timeout=seconds + 90)
         assert probe.returncode == 0, probe.stderr[-3000:]

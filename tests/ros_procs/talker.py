@@ -1,9 +1,13 @@
 """Test helper process: publishes std_msgs/Float64 on 'value' and DrillState on 'state' through
-the DDS layer, written as plain rclpy code. Usage: talker.py SECONDS [--ros-args ...]."""
+the DDS layer (or real rclpy where it and drill_twin_msgs import, unless DRILL_TWIN_MIDDLEWARE=fallback,
+which the tests set), written as plain rclpy code. Usage: talker.py SECONDS [--ros-args ...]."""
 
+import os
 import sys
 
 try:
+    if os.environ.get("DRILL_TWIN_MIDDLEWARE") == "fallback":   # as the node: forced onto the DDS layer
+        raise ImportError("DRILL_TWIN_MIDDLEWARE=fallback")
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.node import Node
