@@ -29,10 +29,6 @@ MSG_PACKAGES = ("builtin_interfaces", "std_msgs", "diagnostic_msgs", "rosgraph_m
                 "drill_twin_msgs")
 
 
-def _missing(exc: ImportError) -> str:
-    return getattr(exc, "name", None) or str(exc)
-
-
 def _try_rclpy() -> tuple[bool, str]:
     """(True, '') when rclpy and every message package import; else (False, what is missing)."""
     try:
@@ -40,15 +36,15 @@ def _try_rclpy() -> tuple[bool, str]:
         import rclpy.executors  # noqa: F401
         import rclpy.node  # noqa: F401
     except ImportError as exc:
-        return False, f"rclpy is not importable ({_missing(exc)} missing)"
+        return False, f"rclpy did not import ({exc})"
     except Exception as exc:  # noqa: BLE001 - e.g. a broken rmw library: name it, do not crash at import
         return False, f"rclpy failed to import ({type(exc).__name__}: {exc})"
     for pkg in MSG_PACKAGES:
         try:
             importlib.import_module(f"{pkg}.msg")
         except ImportError as exc:
-            hint = " (build it: drill-twin ros-msgs, then source its setup.bash)" if pkg == "drill_twin_msgs" else ""
-            return False, f"rclpy imported, but the message package {pkg} did not ({_missing(exc)} missing){hint}"
+            hint = "; build it with `drill-twin ros-msgs`" if pkg == "drill_twin_msgs" else ""
+            return False, f"rclpy imported but the message package {pkg} did not ({exc}){hint}"
     return True, ""
 
 
@@ -81,6 +77,7 @@ if _use_rclpy:
     from std_msgs.msg import Float64, String
 
     NAME = "rclpy"
+    WARNING = ""
     DESCRIPTION = f"rclpy ({os.environ.get('RMW_IMPLEMENTATION') or 'default rmw'})"
     NO_SIGNAL_HANDLERS = SignalHandlerOptions.NO
 else:
@@ -101,6 +98,9 @@ else:
 
     NAME = "fallback"
     DESCRIPTION = f"the drill_twin DDS layer over Cyclone DDS ({REASON})"
+    # said as a warning by the node when rclpy is there but cannot be used
+    WARNING = "" if _choice == "fallback" or REASON.startswith("rclpy did not import") else \
+        f"{REASON}: the node runs on the drill_twin DDS layer instead (no parameter services, no /rosout)"
     NO_SIGNAL_HANDLERS = False
 
 HAVE_RCLPY = _use_rclpy

@@ -234,6 +234,8 @@ class DrillTwinNode(Node):
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
             f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}, on "
             f"{middleware.DESCRIPTION}")
+        if middleware.WARNING:
+            self.get_logger().warning(middleware.WARNING)
 
     def _warm_up_solver(self) -> None:
         """Two throwaway frames (one with a setpoint step), then back to the start: loads the numba caches
