@@ -86,6 +86,25 @@ def test_mixed_list_in_a_params_file_is_a_one_line_error_at_init(tmp_path):
     rclpy.try_shutdown()
 
 
+def run_node(middleware, path):
+    env = dict(os.environ, DRILL_TWIN_MIDDLEWARE=middleware, ROS_DOMAIN_ID="230",
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([sys.executable, "-m", "drill_twin.ros.node", "--ros-args", "--params-file", str(path),
+                           "-p", f"scene_file:={SCENE}"], capture_output=True, text=True, env=env, timeout=120)
+
+
+@pytest.mark.parametrize("middleware", ["fallback", "rclpy"])
+def test_node_stops_with_one_line_on_a_mixed_list(middleware, tmp_path):
+    if middleware == "rclpy":
+        from conftest import rclpy_or_skip
+
+        rclpy_or_skip()
+    r = run_node(middleware, _file(tmp_path, "limits:\n      rpm: [-300, 300.0]"))
+    assert r.returncode == 2 and "Traceback" not in r.stdout + r.stderr
+    err = [line for line in r.stderr.splitlines() if line.startswith("drill_twin_node: error: ")]
+    assert len(err) == 1 and "ame type" in err[0], r.stderr     # rcl: "Sequence should be of same type"
+
+
 @pytest.mark.parametrize("middleware", ["fallback", "rclpy"])
 def test_node_says_in_one_line_that_an_empty_list_leaves_a_parameter_unset(middleware, tmp_path):
     if middleware == "rclpy":

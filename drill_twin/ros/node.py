@@ -1,8 +1,8 @@
 """The ROS 2 node `drill_twin`: rig setpoints in, rig measurements out, one twin frame per period.
 
 Plain rclpy code (Jazzy idioms: parameters declared with descriptors, explicit QoS, a params file in the
-`/drill_twin: ros__parameters:` form); without rclpy it runs unchanged on drill_twin's rclpy-compatible
-layer over Cyclone DDS. Topics, relative to the node (so `/drill_twin/...` by default):
+`/drill_twin: ros__parameters:` form); without rclpy (or drill_twin_msgs) it runs unchanged on drill_twin's
+rclpy-compatible layer over Cyclone DDS (drill_twin.ros.middleware chooses; DRILL_TWIN_MIDDLEWARE forces). Topics, relative to the node (so `/drill_twin/...` by default):
 
   subscribe  cmd/hook_velocity (Float64, m/s, + down), cmd/motor_voltage (Float64, V: voltage mode),
              cmd/rpm (Float64, rev/min: speed-controller mode; surface RPM when the scene's top drive is
