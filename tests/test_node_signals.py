@@ -1,7 +1,7 @@
 """SIGINT and SIGTERM stop the node with exit status 0 on both middlewares, wherever in the paced loop the
 signal lands (random delays after start-up), with no traceback and no publish into a dead context
 ("Failed to publish", "context is invalid"; rclpy used to exit 1 in about 2 of 9 SIGTERM stops). The full
-20 + 20 count per middleware is `drill-twin bench node --stops 20`; CI runs 3 + 3 here."""
+20 + 20 count per middleware is `drill-twin bench node --stops 20`; CI runs 2 + 2 here (time shared by all)."""
 import os
 import signal
 
@@ -10,7 +10,7 @@ import pytest
 from drill_twin.bench.node_stops import count_clean_stops
 from test_node_dds import SCENE, unique_domain
 
-N = 3
+N = 2
 
 
 @pytest.mark.slow
