@@ -6,8 +6,6 @@ import os
 import subprocess
 import sys
 
-import pytest
-
 CODE = ("import json; from drill_twin.ros import middleware as m; "
         "print(json.dumps({'name': m.NAME, 'reason': m.REASON, 'error': m.ERROR, 'warning': m.WARNING, "
         "'description': m.DESCRIPTION, 'node_base': m.Node.__module__}))")

@@ -104,3 +104,9 @@ else:
     NO_SIGNAL_HANDLERS = False
 
 HAVE_RCLPY = _use_rclpy
+
+__all__ = ["NAME", "DESCRIPTION", "REASON", "ERROR", "WARNING", "HAVE_RCLPY", "NO_SIGNAL_HANDLERS", "rclpy", "Node",
+           "SingleThreadedExecutor", "ExternalShutdownException", "ParameterException", "QoSProfile",
+           "DurabilityPolicy", "HistoryPolicy", "ReliabilityPolicy", "serialize_message", "Time", "Clock", "Float64",
+           "String", "DiagnosticArray", "DiagnosticStatus", "KeyValue", "DrillState", "StickSlip",
+           "FloatingPointRange", "IntegerRange", "ParameterDescriptor"]
