@@ -1,14 +1,15 @@
 """Read a YAML scene, convert units to SI and validate it; every mistake is one ConfigError line."""
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-import yaml
-
 from drill_twin.errors import ConfigError
 from drill_twin.scene import model as m
+from drill_twin.scene.input_gate import load_yaml_file
+from drill_twin.scene.plausibility import enforce
 from drill_twin.scene.schema import read_section
 
 TOP_LEVEL = ("name", "well", "hole", "string", "fluid", "operation")
@@ -16,24 +17,18 @@ TOP_LEVEL = ("name", "well", "hole", "string", "fluid", "operation")
 
 def read_scene_yaml(path: str | Path):
     """The parsed YAML of a scene file (not yet validated); one-line errors for a missing or broken file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError("", f"scene file {path} does not exist")
-    try:
-        return yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError("", f"{path} is not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    return load_yaml_file(path, "scene file")
 
 
-def load_scene(path: str | Path) -> m.Scene:
+def load_scene(path: str | Path, strict: bool | None = None) -> m.Scene:
     """Load and validate a scene file."""
-    return scene_from_dict(read_scene_yaml(path), source=str(path))
+    return scene_from_dict(read_scene_yaml(path), source=str(path), strict=strict)
 
 
-def scene_from_dict(raw, source: str = "") -> m.Scene:
-    """Validate an already parsed scene mapping (what load_scene reads from YAML)."""
+def scene_from_dict(raw, source: str = "", strict: bool | None = None) -> m.Scene:
+    """Validate an already parsed scene mapping (what load_scene reads from YAML), then check its
+    plausibility (scene.plausibility): errors raise, warnings are kept in `scene.warnings` (with `strict`,
+    default the CLI's --strict, they raise too)."""
     if not isinstance(raw, dict):
         raise ConfigError("", "a scene must be a YAML mapping with keys " + ", ".join(TOP_LEVEL))
     allowed = set(TOP_LEVEL) | set(m.EXTRA_SECTIONS)
@@ -62,7 +57,9 @@ def scene_from_dict(raw, source: str = "") -> m.Scene:
     sections = {
         sec: SimpleNamespace(**read_section(raw.get(sec), fields, sec)) for sec, fields in m.EXTRA_SECTIONS.items()
     }
-    return m.Scene(name, well, hole, string, fluid, operation, sections, source)
+    scene = m.Scene(name, well, hole, string, fluid, operation, sections, source)
+    warnings = enforce(scene, strict)
+    return dataclasses.replace(scene, warnings=tuple(warnings)) if warnings else scene
 
 
 def _read_well(raw) -> m.WellSpec:

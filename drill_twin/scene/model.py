@@ -168,6 +168,7 @@ class Scene:
     operation: Operation
     sections: dict = field(default_factory=dict)
     source: str = ""
+    warnings: tuple = ()  # plausibility warnings (scene.plausibility.Finding) found when it was loaded
 
     @property
     def string_length_m(self) -> float:

@@ -7,6 +7,7 @@ from functools import lru_cache
 import pint
 
 from drill_twin.errors import ConfigError
+from drill_twin.scene.input_gate import check_expression, check_number
 
 # Oilfield units pint does not define, or defines differently.
 _EXTRA_UNITS = [
@@ -46,8 +47,10 @@ def to_si(value, target_unit: str, key: str, plain_unit: str | None = None) -> f
     if isinstance(value, bool) or value is None:
         raise ConfigError(key, f"expected a number or a quantity in {target_unit}, got {value!r}")
     if isinstance(value, (int, float)):
+        check_number(value, key)
         quantity = ureg.Quantity(float(value), plain_unit or target_unit)
     elif isinstance(value, str):
+        check_expression(value, key)
         try:
             quantity = ureg.Quantity(_normalise(value))
         except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError) as exc:
@@ -59,16 +62,19 @@ def to_si(value, target_unit: str, key: str, plain_unit: str | None = None) -> f
     else:
         raise ConfigError(key, f"expected a number or a quantity in {target_unit}, got {type(value).__name__}")
     try:
+        check_number(quantity.magnitude, key)
         magnitude = float(quantity.to(target_unit).magnitude)
     except pint.errors.DimensionalityError:
         magnitude = _weight_of_mass(quantity, target_unit)
+    except OverflowError:
+        raise ConfigError(key, f"{value!r} is too large for a float") from None
     if magnitude is None:
         raise ConfigError(
             key, f"{value!r} has the wrong dimension: expected something convertible to {target_unit}"
         ) from None
     if magnitude != magnitude or magnitude in (float("inf"), float("-inf")):
         raise ConfigError(key, f"{value!r} is not a finite number")
-    return magnitude
+    return check_number(magnitude, key)
 
 
 def _weight_of_mass(quantity, target_unit: str):
