@@ -21,6 +21,8 @@ import pint
 
 from drill_twin.bag import topics as T
 from drill_twin.errors import InputError
+from drill_twin.scene.input_gate import check_expression, check_number, output_path
+from drill_twin.scene.safe_write import atomic_output
 from drill_twin.scene.units import registry
 
 # Unit suffixes of snake-case column names (`bit_torque_nm`, `hook_velocity_m_s`), longest match wins.
@@ -81,6 +83,7 @@ def split_column_name(name: str) -> tuple[str, str | None]:
 def _scale(unit: str, target: str, what: str) -> float:
     """Factor from `unit` to `target` (both pint expressions); InputError naming `what` if impossible."""
     ureg = registry()
+    check_expression(unit, what, InputError)
     try:
         q = ureg.parse_expression(unit)
         if not isinstance(q, pint.Quantity):
@@ -99,6 +102,7 @@ def _scale(unit: str, target: str, what: str) -> float:
 
 def _si_unit(unit: str) -> str:
     """SI base unit of a pint expression, e.g. `klbf` -> `kilogram * meter / second ** 2`."""
+    check_expression(unit, f"unit {unit!r}", InputError)
     q = registry().parse_expression(unit)
     return str(q.to_base_units().units) if isinstance(q, pint.Quantity) else ""
 
@@ -147,6 +151,9 @@ def _parse_float(cell: str, decimal_comma: bool) -> float:
     return float(cell)
 
 
+MAX_TIME_S = 9.2e9  # int64 nanoseconds (the year 2261)
+
+
 def _parse_time_ns(cell: str, factor: float, where: str, decimal_comma: bool = False) -> int:
     """Nanoseconds from a numeric cell (times `factor` s per unit) or an ISO 8601 date-time (UTC if naive)."""
     try:
@@ -156,6 +163,9 @@ def _parse_time_ns(cell: str, factor: float, where: str, decimal_comma: bool = F
     else:
         if not math.isfinite(t_s):
             raise InputError(f"{where}: time {cell!r} is not finite")
+        if abs(t_s) > MAX_TIME_S:
+            raise InputError(f"{where}: time {cell!r} ({t_s:.4g} s) is beyond what a bag can hold "
+                             f"(|t| <= {MAX_TIME_S:.3g} s, nanoseconds in 64 bits)")
         return round(t_s * 1e9)
     try:
         dt = datetime.fromisoformat(cell.strip())
@@ -279,6 +289,10 @@ def import_csv(
     csv_path, out_path = Path(csv_path), Path(out_path)
     if not csv_path.is_file():
         raise InputError(f"{csv_path}: no such file")
+    check_number(time_offset_s, "--time-offset", InputError, MAX_TIME_S)
+    if max_time_s is not None:
+        check_number(max_time_s, "--max-time", InputError, MAX_TIME_S)
+    output_path(out_path)
     if out_path.resolve() == csv_path.resolve():
         raise InputError(f"--out {out_path} would overwrite the CSV")
     units = dict(units or {})
@@ -338,7 +352,8 @@ def import_csv(
         offset_ns = round(time_offset_s * 1e9)
         max_ns = None if max_time_s is None else round(max_time_s * 1e9)
         try:
-            with BagRecorder(out_path, flush_period_s=None, compression=compression, custom_data=custom) as rec:
+            with atomic_output(out_path) as tmp_path, \
+                    BagRecorder(tmp_path, flush_period_s=None, compression=compression, custom_data=custom) as rec:
                 for p in plans:
                     rec.add_topic(p.topic, T.FLOAT64)
 
@@ -385,16 +400,17 @@ def import_csv(
                             result.notes = [x for x in result.notes if not x.startswith("time column")]
                     result.rows += 1
                     result.t_last_s = t_s
-        except (UnicodeDecodeError, csv.Error) as exc:
-            out_path.unlink(missing_ok=True)
+                if result.rows == 0:
+                    raise _NoRows()
+        except (UnicodeDecodeError, csv.Error) as exc:  # the temporary bag is gone; --out is untouched
             raise InputError(f"{csv_path}: unreadable after line {lineno} ({type(exc).__name__}: {exc})") from None
-        except BaseException:
-            out_path.unlink(missing_ok=True)  # no half-converted bag left behind
-            raise
-        if result.rows == 0:
-            out_path.unlink(missing_ok=True)
+        except _NoRows:
             raise InputError(f"{csv_path}: no data rows" + (f" up to {max_time_s} s" if max_time_s is not None else ""))
     return result
+
+
+class _NoRows(Exception):
+    pass
 
 
 def _is_number(cell: str, decimal_comma: bool) -> bool:

@@ -27,6 +27,8 @@ from drill_twin.bag.metrics import compare
 from drill_twin.bag.reader import BagReader
 from drill_twin.errors import ConfigError, InputError
 from drill_twin.scene.loader import read_scene_yaml
+from drill_twin.scene.plausibility import check_setpoint
+from drill_twin.scene.resource_guard import check_frames
 
 # The surface RPM a kinematic top drive imposes, as a command (the twin records what it imposed here);
 # logged rig data carry it as the measured top-drive RPM instead.
@@ -356,6 +358,9 @@ def bag_signals(reader: BagReader, opts: ReplayOptions, scene_mode: str) -> tupl
         raise InputError(f"{reader.path} has no measured topic to compare the twin with ({cands}, or "
                          f"{T.STATE_TOPIC})")
     reader.check_times([s.topic.split(".")[0] for s in (*drive.values(), *refs.values())])
+    for sp, sig in drive.items():  # the node's input-guard limits (scene.plausibility.SETPOINT_LIMITS)
+        i = int(np.argmax(np.abs(sig.v)))
+        check_setpoint(sp, sig.v[i], f"{reader.path}: {sig.topic} at {sig.t[i]:.6g} s")
     for sig in drive.values():
         if sig.kind == "measured":
             sig.v = lowpass(sig.t, despike(sig.t, sig.v, opts.despike_s), opts.lowpass_hz)
@@ -421,6 +426,7 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
     overrides = {} if opts.frame_s is None else {"frame_s": float(opts.frame_s)}
     twin = Twin.from_scene(scene_obj, **overrides)
     dt = twin.frame_s
+    check_frames(t1 - t_start, dt, what="replay window", keys="--window or --frame")
     ramp = getattr(twin, "setpoint_ramp_s", 0.0) or 0.0
     n = int(math.floor((t1 - t_start) / dt + 1e-9))
     if n < 1:
@@ -491,6 +497,7 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
             continue
         metrics[name] = compare(ts[sel], pred[sel], m[sel], oscillating=name in OSCILLATING)
     ind = twin.indicators()
+    reader.warnings.extend(w.text() for w in scene_obj.warnings)
     info = {
         "bag": str(reader.path), "scene": scene_obj.name, "window_s": [t0, t1], "warmup_s": opts.warmup_s,
         "frame_s": dt, "frames": n, "wall_s": wall, "rtf": (n * dt / wall) if wall > 0 else None,

@@ -39,13 +39,23 @@ def register(subparsers) -> None:
                    help="unit of a column whose name does not say it (pint syntax, e.g. klbf, kN*m, ft/h)")
     p.add_argument("--null", action="append", metavar="TEXT", dest="nulls",
                    help="cell text meaning 'no value' (e.g. -999.25); empty, nan, NA, null always are")
-    p.add_argument("--time-offset", type=float, default=0.0, metavar="S",
+    p.add_argument("--time-offset", type=_number("--time-offset"), default=0.0, metavar="S",
                    help="seconds added to every time (e.g. to start a bag at an epoch time)")
-    p.add_argument("--max-time", type=float, metavar="S", help="import only rows with time <= S")
+    p.add_argument("--max-time", type=_number("--max-time"), metavar="S", help="import only rows with time <= S")
     p.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd", help="chunk compression")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bar (default: on a terminal, for files over 1 MB)")
     p.set_defaults(func=run)
+
+
+def _number(option: str):
+    """argparse type: a finite number (a bad value is reported by the command as one line, exit 2)."""
+    def parse(text):
+        from drill_twin.scene.input_gate import finite_option
+
+        return finite_option(text, option, unit="s")
+    parse.__name__ = option
+    return parse
 
 
 def run(args) -> int:

@@ -32,12 +32,27 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in SUBCOMMAND_MODULES:
         importlib.import_module(name).register(sub)
+    for name, p in sub.choices.items():
+        if name in STRICT_COMMANDS:
+            p.add_argument("--strict", action="store_true",
+                           help="treat the scene's plausibility warnings (implausible values) as errors")
     return parser
+
+
+# Commands that load a scene take --strict (plausibility warnings become errors, scene/plausibility.py).
+STRICT_COMMANDS = ("scene", "td", "simulate", "replay", "calibrate")
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)  # option `type=` checks raise InputError: one line, not a usage dump
+    except DrillTwinError as exc:
+        print(f"drill-twin: error: {exc}", file=sys.stderr)
+        return 2
+    from drill_twin.scene.plausibility import STRICT
+
+    STRICT.set(bool(getattr(args, "strict", False)))
     try:
         return int(args.func(args) or 0)
     except DrillTwinError as exc:
@@ -46,6 +61,19 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"drill-twin {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `drill-twin td --json | head`: the reader left; say nothing more on stdout
+        _silence_stdout()
+        return 141
+
+
+def _silence_stdout() -> None:
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@ the bag's measurements (RMSE, bias, normalised error, stick-slip period / severi
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from drill_twin.errors import InputError
@@ -28,11 +29,11 @@ def parse_window(text: str | None) -> tuple[float | None, float | None]:
         return (None, None)
     if ":" not in text:
         raise InputError(f"--window {text!r}: expected T0:T1 in seconds")
+    from drill_twin.scene.input_gate import finite_option
+
     a, b = text.split(":", 1)
-    try:
-        return (float(a) if a.strip() else None, float(b) if b.strip() else None)
-    except ValueError:
-        raise InputError(f"--window {text!r}: expected numbers T0:T1 in seconds") from None
+    return (finite_option(a, "--window start", nonneg=True, unit="s") if a.strip() else None,
+            finite_option(b, "--window end", positive=True, unit="s") if b.strip() else None)
 
 
 def parse_speed(text: str) -> float | None:
@@ -42,8 +43,8 @@ def parse_speed(text: str) -> float | None:
         v = float(text)
     except ValueError:
         raise InputError(f"--speed {text!r}: expected max or a positive factor of real time") from None
-    if not v > 0:
-        raise InputError(f"--speed must be positive, got {text}")
+    if not (v > 0 and math.isfinite(v)):
+        raise InputError(f"--speed must be a positive finite factor, got {text}")
     return v
 
 
@@ -53,11 +54,35 @@ def parse_params(items: list[str] | None) -> dict[str, float]:
         if "=" not in item:
             raise InputError(f"--param {item!r}: expected NAME=VALUE (SI)")
         k, v = item.split("=", 1)
-        try:
-            out[k.strip()] = float(v)
-        except ValueError:
-            raise InputError(f"--param {item!r}: value must be a number in SI units") from None
+        from drill_twin.scene.input_gate import finite_option
+
+        out[k.strip()] = finite_option(v, f"--param {k.strip()}", unit="SI units")
     return out
+
+
+def _number(option: str, **rule):
+    """argparse type: a finite number with `rule` (positive / nonneg / limit); else one InputError line."""
+    def parse(text):
+        from drill_twin.scene.input_gate import finite_option
+
+        return finite_option(text, option, **rule)
+    parse.__name__ = option
+    return parse
+
+
+# Option bounds: a frame of 1e-9 s or 1e6 s, a low-pass at 0 Hz or a negative warm-up are refused here.
+MIN_FRAME_S = 1e-5
+MAX_FRAME_S = 1.0
+
+
+def _frame(text):
+    from drill_twin.scene.input_gate import finite_option
+
+    v = finite_option(text, "--frame", positive=True, unit="s")
+    if not MIN_FRAME_S <= v <= MAX_FRAME_S:
+        raise InputError(f"--frame {text}: must be between {MIN_FRAME_S:g} s and {MAX_FRAME_S:g} s "
+                         "(a frame is one step of the real-time twin)")
+    return v
 
 
 def add_drive_options(p) -> None:
@@ -67,13 +92,13 @@ def add_drive_options(p) -> None:
     p.add_argument("--outputs", nargs="+", metavar="OUTPUT",
                    help="twin outputs to compare (hookload_n surface_torque_nm bit_rpm bit_torque_nm wob_n "
                         "top_drive_rpm motor_current_a); default all the bag measures")
-    p.add_argument("--warmup", type=float, default=0.0, metavar="S",
+    p.add_argument("--warmup", type=_number("--warmup", nonneg=True, unit="s"), default=0.0, metavar="S",
                    help="start the twin S seconds before the window (metrics inside the window only)")
-    p.add_argument("--despike", type=float, default=0.0, metavar="S",
+    p.add_argument("--despike", type=_number("--despike", nonneg=True, unit="s"), default=0.0, metavar="S",
                    help="running median over S seconds on measured drive signals (sensor spikes)")
-    p.add_argument("--lowpass", type=float, default=None, metavar="HZ",
+    p.add_argument("--lowpass", type=_number("--lowpass", positive=True, unit="Hz"), default=None, metavar="HZ",
                    help="zero-phase low-pass of measured drive signals")
-    p.add_argument("--frame", type=float, default=None, metavar="S", help="twin frame (default: scene solver.frame)")
+    p.add_argument("--frame", type=_frame, default=None, metavar="S", help="twin frame (default: scene solver.frame)")
     p.add_argument("--param", action="append", metavar="NAME=VALUE", dest="overrides",
                    help="override a scene parameter in SI, e.g. bit_rock.mu_d=0.04 or string[1].od=0.005")
     p.add_argument("--allow-truncated", action="store_true", help="replay what a cut-short bag holds")

@@ -16,6 +16,7 @@ def register(sub) -> None:
         epilog="examples:\n  drill-twin scene config/scenes/erd_build_hold.yaml\n  drill-twin scene --format",
     )
     p.add_argument("scene", nargs="?", help="scene YAML file")
+    p.add_argument("--json", action="store_true", help="print the verdict and the plausibility warnings as JSON")
     p.add_argument("--format", action="store_true", help="print the scene format reference (Markdown)")
     p.set_defaults(func=run)
 
@@ -33,10 +34,17 @@ def run(args) -> int:
         raise InputError("give a scene file, or --format for the reference")
     s = load_scene(args.scene)
     op = s.operation
+    if args.json:
+        import json
+
+        print(json.dumps({"scene": s.name, "valid": True, "warnings": [w.as_dict() for w in s.warnings]}, indent=2))
+        return 0
     print(f"{s.name}: valid scene ({args.scene})")
     well = "survey" if s.well.survey is not None else s.well.profile.profile
     print(f"  well: {well}, total MD {s.well.total_md_m:.1f} m; hole sections: {len(s.hole)}")
     print(f"  string: {len(s.string)} components, {s.string_length_m:.1f} m, bit at {op.bit_depth_m:.1f} m MD")
+    for w in s.warnings:
+        print(f"  warning: {w.text()}")
     for c in s.string:
         print(f"    {c.kind:<11} {c.length_m:9.1f} m  OD {c.od_m * 1000:6.1f} mm  ID {c.id_m * 1000:6.1f} mm  "
               f"{c.linear_mass_kg_m:7.2f} kg/m")

@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from drill_twin.errors import InputError
+from drill_twin.scene.input_gate import check_number
+from drill_twin.scene.plausibility import check_setpoint
 
 CSV_COLUMNS = ("time_s", "hook_velocity_m_s", "motor_voltage_v", "rpm_setpoint", "surface_rpm")
 
@@ -24,7 +26,7 @@ def register(subparsers) -> None:
                     "(rpm): each row holds from its time on (empty cell: unchanged).",
     )
     p.add_argument("scene", help="scene YAML file")
-    p.add_argument("--duration", type=float, required=True, metavar="S", help="simulated seconds")
+    p.add_argument("--duration", type=_duration, required=True, metavar="S", help="simulated seconds")
     p.add_argument("--setpoints", metavar="FILE.csv", help="setpoint time series (see above)")
     p.add_argument("--out", metavar="FILE", help="write the frame outputs as CSV (.csv) or NumPy (.npz)")
     p.add_argument("--plot", metavar="FILE.png", help="plot bit/top-drive RPM, torques, WOB, hookload")
@@ -36,6 +38,12 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
+
+
+def _duration(text):
+    from drill_twin.scene.input_gate import finite_option
+
+    return finite_option(text, "--duration", positive=True, unit="s")
 
 
 def read_setpoints(path: str) -> list[tuple[float, dict]]:
@@ -59,6 +67,9 @@ def read_setpoints(path: str) -> list[tuple[float, dict]]:
                 raise InputError(f"{path} line {line}: {exc}") from None
             if not np.isfinite(t) or any(not np.isfinite(v) for v in vals.values()):
                 raise InputError(f"{path} line {line}: values must be finite numbers")
+            check_number(t, f"{path} line {line}: time_s", InputError)
+            for k, v in vals.items():  # the node's input-guard limits
+                check_setpoint(k, v, f"{path} line {line}")
             rows.append((t, vals))
     times = [r[0] for r in rows]
     if any(b < a for a, b in zip(times, times[1:])):
@@ -107,11 +118,15 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
     (bag.replay.TwinBagWriter, the node's topics and messages)."""
     from drill_twin.models.axial_torsional import OUTPUT_NAMES
     from drill_twin.scene import load_scene
+    from drill_twin.scene.plausibility import print_warnings
+    from drill_twin.scene.resource_guard import check_frames
     from drill_twin.twin import Twin
 
-    if not duration_s > 0:
-        raise InputError(f"--duration must be positive, got {duration_s}")
+    if not (duration_s > 0 and np.isfinite(duration_s)):
+        raise InputError(f"--duration must be a positive finite number of seconds, got {duration_s}")
     scene = load_scene(scene_path)
+    print_warnings(scene, "simulate")
+    check_frames(duration_s, scene.section("solver").frame_s, what="--duration", keys="--duration or solver.frame")
     schedule = read_setpoints(setpoints_path) if setpoints_path else []
     twin = Twin.from_scene(scene)
     frame = twin.frame_s
@@ -169,6 +184,7 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         "outputs": _stats(rec),
         "stick_slip": ind.as_dict(),
         "solver": twin.stats,
+        "warnings": [w.as_dict() for w in scene.warnings],
     }
     return rec, summary
 

@@ -260,7 +260,7 @@ def plot_broomstick(scene, data: dict, path: Path) -> None:
 def run(args) -> int:
     from drill_twin.scene import load_scene  # the model (numba) is imported only once the scene is valid
 
-    if not args.segment > 0:
+    if not (args.segment > 0 and np.isfinite(args.segment)):
         raise InputError(f"--segment {args.segment:g}: must be a positive length in m")
     if not args.depth_step > 0:
         raise InputError(f"--depth-step {args.depth_step:g}: must be a positive length in m")
@@ -271,6 +271,9 @@ def run(args) -> int:
     frictions = parse_frictions(args.frictions)
 
     scene = load_scene(args.scene)
+    from drill_twin.scene.plausibility import print_warnings
+
+    print_warnings(scene, "td")
     model, results = analyse(scene, args.segment)
     broom = None
     if broom_path is not None:
@@ -283,6 +286,7 @@ def run(args) -> int:
     notes = sys.stderr if args.json else sys.stdout
     if args.json:
         out = report(scene, model, results, args.profile_step)
+        out["warnings"] = [w.as_dict() for w in scene.warnings]
         if broom is not None:
             out["broomstick"] = {k: np.asarray(v).tolist() for k, v in broom.items()}
         json.dump(out, sys.stdout)

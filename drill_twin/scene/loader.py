@@ -10,6 +10,7 @@ from drill_twin.errors import ConfigError
 from drill_twin.scene import model as m
 from drill_twin.scene.input_gate import load_yaml_file
 from drill_twin.scene.plausibility import enforce
+from drill_twin.scene.resource_guard import check_stations
 from drill_twin.scene.schema import read_section
 
 TOP_LEVEL = ("name", "well", "hole", "string", "fluid", "operation")
@@ -73,6 +74,7 @@ def _read_well(raw) -> m.WellSpec:
     if "profile" not in raw:
         raise ConfigError("well", "give either `survey:` stations or a `profile:` generator")
     p = SimpleNamespace(**read_section(raw, m.WELL_PROFILE_FIELDS, "well"))
+    check_stations(p.total_md_m, p.station_interval_m)
     if p.profile != "vertical":
         if p.build_rate_rad_m <= 0:
             raise ConfigError("well.build_rate", f"profile {p.profile} needs a positive build rate")

@@ -242,4 +242,12 @@ def check_setpoint(name: str, value: float, where: str) -> float:
     return v
 
 
-__all__ = ["RULES", "Rule", "Finding", "check_scene", "enforce", "check_setpoint", "SETPOINT_LIMITS", "STRICT"]
+def print_warnings(scene, command: str) -> None:
+    """The scene's plausibility warnings, one line each on stderr."""
+    import sys
+
+    for w in getattr(scene, "warnings", ()):
+        print(f"drill-twin {command}: warning: {w.text()}", file=sys.stderr)
+
+
+__all__ = ["print_warnings", "RULES", "Rule", "Finding", "check_scene", "enforce", "check_setpoint", "SETPOINT_LIMITS", "STRICT"]

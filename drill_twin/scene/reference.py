@@ -59,4 +59,12 @@ def scene_reference_markdown() -> str:
             unit = (f.plain_unit or f.unit or f.kind.__name__).replace("deg_per_30m", "deg/30m")
             out.append(f"| `{f.key}` | {unit} | {_default_text(f)} | {_check_text(f)} | {f.doc} |")
         out.append("")
+    from drill_twin.scene.plausibility import RULES
+
+    out += ["#### Plausibility checks (scene/plausibility.py)", "",
+            "After validation every scene passes this table: an `error` refuses it, a `warning` is printed "
+            "(and listed under `warnings` in `--json`); `--strict` makes warnings errors.", "",
+            "| rule | level | reason |", "|---|---|---|"]
+    out += [f"| `{r.name}` | {r.level} | {r.reason} |" for r in RULES]
+    out.append("")
     return "\n".join(out)

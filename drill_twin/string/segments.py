@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drill_twin.errors import ConfigError
+from drill_twin.scene.resource_guard import check_segments
 from drill_twin.scene.model import G_ACCEL, Scene
 
 
@@ -66,9 +67,16 @@ def discretise(scene: Scene, max_segment_m: float = 10.0, bha_segment_m: float |
     defaults, breaking at every component boundary and every hole-section boundary."""
     if max_segment_m <= 0 or (bha_segment_m is not None and bha_segment_m <= 0):
         raise ConfigError("segment_length", "segment lengths must be positive")
+    ranges = component_ranges(scene)
+    estimate = 0.0
+    for idx, comp in enumerate(scene.string):
+        seg = comp.segment_length_m or (bha_segment_m if comp.is_bha and bha_segment_m else max_segment_m)
+        estimate += comp.length_m / seg + 1 + len(scene.hole)
+    key = "model.segment_length" if not any(c.segment_length_m for c in scene.string) else \
+        "model.segment_length (or string[i].segment_length)"
+    check_segments(estimate, key)
     edges = [np.zeros(1)]
     owners = []
-    ranges = component_ranges(scene)
     for idx in reversed(range(len(scene.string))):
         comp = scene.string[idx]
         top, bottom = ranges[idx]
