@@ -80,7 +80,14 @@ class BagReader:
         self._pub: list[int] = []
         self._data: list[bytes] = []
         self._decoders: dict[int, Any] = {}
+        self.corrupt_chunks: list[tuple[int, str]] = []  # (byte offset, why) of chunks skipped
         self._scan()
+        if self.corrupt_chunks:
+            off, why = self.corrupt_chunks[0]
+            more = f" and {len(self.corrupt_chunks) - 1} more" if len(self.corrupt_chunks) > 1 else ""
+            note = (f"{self.path}: corrupt chunk at byte {off} ({why}){more}; its messages are skipped "
+                    f"({len(self._log)} messages readable)")
+            self.truncated = note if not self.truncated else f"{self.truncated}; {note}"
         self._build_topics()
         if self.truncated:
             if not allow_truncated:
@@ -129,8 +136,11 @@ class BagReader:
             pos += length
             try:
                 self._record(opcode, body)
-            except (McapError, struct.error, ValueError, UnicodeDecodeError, EOFError) as exc:
-                self._cut(start, size, f"at a corrupt {kind} record ({type(exc).__name__}: {exc})")
+            except Exception as exc:  # noqa: BLE001 - mcap, zstd, lz4 and struct all raise their own kinds
+                if opcode == Opcode.CHUNK:  # framing intact: report it with its offset, go on to the next
+                    self.corrupt_chunks.append((start, f"{type(exc).__name__}: {str(exc)[:120]}"))
+                    continue
+                self._cut(start, size, f"at a corrupt {kind} record ({type(exc).__name__}: {str(exc)[:120]})")
                 return
             if opcode == Opcode.FOOTER:
                 footer_seen = True
@@ -160,7 +170,8 @@ class BagReader:
         elif opcode == Opcode.MESSAGE:
             self._message(Message.read(stream, len(body)))
         elif opcode == Opcode.CHUNK:
-            for rec in breakup_chunk(Chunk.read(stream), validate_crc=True):
+            # all records of the chunk first: a chunk that fails half-way adds nothing
+            for rec in list(breakup_chunk(Chunk.read(stream), validate_crc=True)):
                 if isinstance(rec, Message):
                     self._message(rec)
                 elif isinstance(rec, Schema):

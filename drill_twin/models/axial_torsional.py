@@ -171,6 +171,11 @@ class AxialTorsionalModel:
         K.band_jacobian_fd(t, y, f, jac, self.nodes, self.elems, self.prm, self.inp, self._jdiag, self.ytyp,
                            self.lband, self.uband, self._ywork, self._fwork)
 
+    def jac_band(self, t, y, f, ab):
+        """The band Jacobian in compact storage ab[uband + i - j, j] (shape (lband + uband + 1, neq))."""
+        K.band_jacobian_fd_compact(t, y, f, ab, self.nodes, self.elems, self.prm, self.inp, self._jdiag, self.ytyp,
+                                   self.lband, self.uband, self._ywork, self._fwork)
+
     def jacobian_dense(self, t, y) -> np.ndarray:
         f = np.empty(self.neq)
         self.rhs(t, y, f)

@@ -356,6 +356,29 @@ def band_jacobian_fd(t, y, f0, jac, nodes, elems, prm, inp, diag, ytyp, lband, u
 
 
 @njit(cache=True)
+def band_jacobian_fd_compact(t, y, f0, ab, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork):
+    """The band Jacobian of band_jacobian_fd in compact (LAPACK band) storage, O(N x bandwidth) memory:
+    ab[uband + i - j, j] = df_i/dy_j, ab of shape (lband + uband + 1, N); entries outside the matrix stay."""
+    neq = y.shape[0]
+    width = lband + uband + 1
+    srur = 1.4901161193847656e-08
+    for i in range(neq):
+        ywork[i] = y[i]
+    for k in range(min(width, neq)):
+        for j in range(k, neq, width):
+            h = srur * max(abs(y[j]), ytyp[j])
+            ywork[j] = y[j] + h
+        evaluate(t, ywork, fwork, nodes, elems, prm, inp, diag)
+        for j in range(k, neq, width):
+            h = ywork[j] - y[j]
+            lo = max(0, j - uband)
+            hi = min(neq, j + lband + 1)
+            for i in range(lo, hi):
+                ab[uband + i - j, j] = (fwork[i] - f0[i]) / h
+            ywork[j] = y[j]
+
+
+@njit(cache=True)
 def energy(y, nodes, elems, prm, z_hook_m):
     """Mechanical energy: kinetic + strain + drill line - gravity work potential (J). Contact energy at
     the bit is not included (use off bottom). z_hook_m: drawworks end position (integral of hook velocity)."""

@@ -1,8 +1,15 @@
 """Incremental BDF integration with SUNDIALS (scikit-sundae CVODE or IDA): build once, `advance(dt)`
 repeatedly, re-initialise only at discontinuities, snapshot/restore, solver statistics.
 
-Knows nothing about drilling: it takes `rhs(t, y, ydot)`, optionally a Jacobian `jac(t, y, f, J)` that
-fills the band of a dense (N, N) array with df/dy, and the band widths.
+Knows nothing about drilling: it takes `rhs(t, y, ydot)`, the band widths and optionally a Jacobian:
+`band_jac(t, y, f, ab)` that fills compact band storage ab[uband + i - j, j] = df_i/dy_j (shape
+(lband + uband + 1, N)), or the older `jac(t, y, f, J)` that fills the band of a dense (N, N) array.
+
+Storage: scikit-sundae allocates a dense (N, N) array for a user Jacobian with its dense or band solver
+(and copies it into the band matrix at every evaluation), so a `band_jac` is handed over through its
+sparse solver instead: the band's sparsity pattern (CSC), the compact band scattered into the nonzeros
+(O(N x bandwidth) memory and fill time), factorised by SuperLU_MT. Without any Jacobian SUNDIALS' own
+band difference quotients are used (no user array either).
 """
 from __future__ import annotations
 
@@ -13,6 +20,11 @@ import numpy as np
 from drill_twin.errors import SolverError
 
 METHODS = ("cvode", "ida")
+JAC_STORAGES = ("auto", "dense", "sparse", "band_dq")
+# `auto`: a band_jac goes through the dense user array while that is this small (the fastest path), else
+# SUNDIALS' own band difference quotients take over (O(N x bandwidth), 2-3x faster than the sparse path
+# at N = 20 000; bench/jacobian.py); `sparse` keeps the user's band Jacobian in O(N x bandwidth) too.
+DENSE_JACOBIAN_MAX_BYTES = 64 * 1024 ** 2
 
 
 @dataclass
@@ -24,6 +36,23 @@ class Snapshot:
     extra: dict = field(default_factory=dict)
 
 
+def band_pattern(n: int, lband: int, uband: int):
+    """(CSC sparsity pattern of an n x n band matrix, index of each nonzero in the column-major (Fortran)
+    flattening of the compact band storage ab[uband + i - j, j] of shape (lband + uband + 1, n))."""
+    import scipy.sparse as sp
+
+    width = lband + uband + 1
+    j = np.repeat(np.arange(n), width)
+    k = np.tile(np.arange(width), n)          # row of ab
+    i = j + k - uband                         # row of the matrix
+    keep = (i >= 0) & (i < n)
+    i, j, k = i[keep], j[keep], k[keep]
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(j, minlength=n))]).astype(np.int32)
+    pattern = sp.csc_matrix((np.ones(i.size), i.astype(np.int32), indptr), shape=(n, n))
+    take = (j * width + k).astype(np.intp)    # CSC order: by column, rows ascending (k ascending)
+    return pattern, take
+
+
 class BDFIntegrator:
     """Variable-order, variable-step BDF (CVODE, or IDA on the residual y' - f(t, y)) with a band solver.
 
@@ -32,12 +61,15 @@ class BDFIntegrator:
     At a discontinuous input change call `reinit(t, y)` (or advance with `tstop=` first).
     """
 
-    def __init__(self, rhs, y0, t0: float = 0.0, *, lband: int, uband: int, jac=None, rtol: float = 1e-4,
+    def __init__(self, rhs, y0, t0: float = 0.0, *, lband: int, uband: int, jac=None, band_jac=None,
+                 rtol: float = 1e-4,
                  atol=1e-6, method: str = "cvode", max_step: float = 0.0, first_step: float = 0.0,
                  max_order: int = 5, max_num_steps: int = 1_000_000, exact_frames: bool = False,
-                 count_steps: bool = True):
+                 count_steps: bool = True, jac_storage: str = "auto"):
         import sksundae as sun
 
+        if jac_storage not in JAC_STORAGES:
+            raise SolverError(f"unknown Jacobian storage {jac_storage!r} (one of {', '.join(JAC_STORAGES)})")
         if method not in METHODS:
             raise SolverError(f"unknown integrator {method!r} (one of {', '.join(METHODS)})")
         self.method = method
@@ -62,10 +94,53 @@ class BDFIntegrator:
             counter.terminal = [False]
             counter.direction = [0]
             opts.update(eventsfn=counter, num_events=1)
+        if jac is not None and band_jac is not None:
+            raise SolverError("give either jac (dense array) or band_jac (compact band), not both")
+        self.jacobian_storage = "sundials band difference quotients"
+        if band_jac is not None and method == "cvode" and jac_storage == "auto":
+            jac_storage = "dense" if 8.0 * self.n * self.n <= DENSE_JACOBIAN_MAX_BYTES else "band_dq"
+        if jac_storage == "band_dq":
+            band_jac = None
+        if band_jac is not None and method == "cvode" and jac_storage == "dense":
+            # small systems: scikit-sundae's band solver with its (N, N) user array is the fastest path
+            width = int(lband) + int(uband) + 1
+            _, take = band_pattern(self.n, int(lband), int(uband))
+            jj, kk = np.divmod(take, width)
+            dense_idx = (jj + kk - int(uband)) * self.n + jj  # row-major index of J[i, j]
+            ab_d = np.zeros((width, self.n), order="F")
+            ab_d_flat = ab_d.reshape(-1, order="F")
+
+            def dense_jac(t, y, f, J):
+                band_jac(t, y, f, ab_d)
+                J.reshape(-1)[dense_idx] = ab_d_flat[take]
+
+            jac = dense_jac
+            self.jacobian_storage = "dense (N, N) user array (small N), band solver"
+        elif band_jac is not None and method == "cvode":  # IDA: SUNDIALS' band difference quotients
+            pattern, take = band_pattern(self.n, int(lband), int(uband))
+            ab = np.zeros((int(lband) + int(uband) + 1, self.n), order="F")
+            ab_flat = ab.reshape(-1, order="F")  # a view: column j's band is contiguous
+
+            def sparse_jac(t, y, f, data):
+                band_jac(t, y, f, ab)
+                np.take(ab_flat, take, out=data)
+
+            opts.update(linsolver="sparse", sparsity=pattern, nthreads=1)
+            opts.pop("lband")
+            opts.pop("uband")
+            self._band_storage = ab
+            self.jacobian_storage = "compact band -> sparse (SuperLU_MT)"
+            jac = sparse_jac
+        elif jac is not None and band_jac is None:
+            self.jacobian_storage = "dense (N, N) user array, band solver"
         if method == "cvode":
             if jac is not None:
                 opts["jacfn"] = jac
-            self._solver = sun.cvode.CVODE(rhs, **opts)
+            import warnings
+
+            with warnings.catch_warnings():  # "custom sparse Jacobian approximation will be ignored": intended
+                warnings.simplefilter("ignore", UserWarning)
+                self._solver = sun.cvode.CVODE(rhs, **opts)
         else:
             fbuf = np.empty(self.n)
 
@@ -86,7 +161,21 @@ class BDFIntegrator:
         self.t = float(t0)
         self.y = np.array(y0, dtype=float)
         self._init(self.t, self.y)
+        if self.jacobian_storage.startswith("compact"):
+            self._prime_sparse()
         self.n_reinit = 0
+
+    def _prime_sparse(self):
+        """One throw-away step, then back to (t0, y0): scikit-sundae 1.x frees a SuperLU_MT solver that never
+        factorised a matrix with an invalid free() (a crash at exit), so make it factorise once."""
+        t0, y0 = self.t, self.y.copy()
+        try:
+            self._solver.step(t0 + 1e-6 * max(1.0, abs(t0)), "normal")
+        except Exception:  # noqa: BLE001 - the real run reports its own errors
+            pass
+        self._steps = 0
+        self._last = None
+        self._init(t0, y0)
 
     # -- state control -------------------------------------------------------------------------------
     def _init(self, t: float, y: np.ndarray):

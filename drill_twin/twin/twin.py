@@ -62,7 +62,7 @@ class Twin:
         model.ytyp = np.maximum(atol_v / rtol, 1e-8)
         self.solver = BDFIntegrator(
             model.rhs, y0, 0.0, lband=model.lband, uband=model.uband,
-            jac=model.jac if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
+            band_jac=model.jac_band if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
             max_step=max_step_s, exact_frames=exact_frames,
         )
         self.period_estimate_s = model.first_torsional_period_s()
