@@ -54,7 +54,9 @@ def main(argv: list[str] | None = None) -> int:
 
     STRICT.set(bool(getattr(args, "strict", False)))
     try:
-        return int(args.func(args) or 0)
+        rc = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
+        return rc
     except DrillTwinError as exc:
         print(f"drill-twin {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -78,6 +78,11 @@ from drill_twin.interfaces.twin_messages import (DEFAULT_FRAME_ID, SCALAR_OUTPUT
                                                  stick_slip_fields)
 from drill_twin.ros.input_guard import CHANNELS, LIMIT_ACTIONS, TIMEOUT_ACTIONS, InputGuard
 from drill_twin.ros.pacing import POLICIES, Pacer
+from drill_twin.scene.plausibility import SETPOINT_LIMITS
+
+# Default input-guard limits: the same table simulate and replay check setpoints against.
+DEFAULT_LIMITS = {"hook_velocity": SETPOINT_LIMITS["hook_velocity_m_s"],
+                  "motor_voltage": SETPOINT_LIMITS["motor_voltage_v"], "rpm": SETPOINT_LIMITS["rpm_setpoint"]}
 
 NODE_NAME = "drill_twin"
 DEFAULT_SCENE = "config/scenes/stick_slip_vertical_5000m.yaml"
@@ -299,9 +304,9 @@ class DrillTwinNode(Node):
             ("safe.motor_voltage_v", 0.0, D("ramp_to_safe target of the motor voltage, V", lo=-5000.0, hi=5000.0)),
             ("safe.rpm", 0.0, D("ramp_to_safe target of the RPM setpoint", lo=-1000.0, hi=1000.0)),
             ("safe.ramp_time_s", 5.0, D("time of the ramp from the last value to the safe value", lo=0.0, hi=600.0)),
-            ("limits.hook_velocity_m_s", [-2.0, 2.0], D("accepted [min, max] of cmd/hook_velocity, m/s")),
-            ("limits.motor_voltage_v", [-1000.0, 1000.0], D("accepted [min, max] of cmd/motor_voltage, V")),
-            ("limits.rpm", [-300.0, 300.0], D("accepted [min, max] of cmd/rpm, rev/min")),
+            ("limits.hook_velocity_m_s", list(DEFAULT_LIMITS["hook_velocity"]), D("accepted [min, max] of cmd/hook_velocity, m/s")),
+            ("limits.motor_voltage_v", list(DEFAULT_LIMITS["motor_voltage"]), D("accepted [min, max] of cmd/motor_voltage, V")),
+            ("limits.rpm", list(DEFAULT_LIMITS["rpm"]), D("accepted [min, max] of cmd/rpm, rev/min")),
             ("limit_action", "reject", D("out-of-limit setpoints: reject (keep the last good value) or clamp",
                                          constraints=" | ".join(LIMIT_ACTIONS))),
             ("recording.path", "", D("record the node's topics to this MCAP file (rosbag2 layout); empty: off")),
