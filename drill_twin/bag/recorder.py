@@ -212,6 +212,7 @@ class BagRecorder:
         overwrite: bool = True,
         flush_thread: bool = True,
         fsync: bool = False,
+        flush_log_period_s: float | None = None,
     ):
         self.path = Path(path)
         if compression not in _COMPRESSION:
@@ -224,6 +225,12 @@ class BagRecorder:
             raise InputError(f"{self.path} is a directory; give a .mcap file name")
         self.custom_data = {str(k): str(v) for k, v in (custom_data or {}).items()}
         self.flush_period_s = flush_period_s
+        if flush_log_period_s is not None and not (flush_log_period_s > 0 and math.isfinite(flush_log_period_s)):
+            raise InputError(f"log-time flush period must be a positive number of seconds, got {flush_log_period_s!r}")
+        # also flush once the log (e.g. simulated) time advanced this much: a fast simulation killed with
+        # SIGKILL then loses at most this much of its own time, whatever its real-time factor
+        self._flush_log_ns = None if flush_log_period_s is None else int(flush_log_period_s * 1e9)
+        self._flushed_log_ns = None
         self.fsync = fsync
         self._lock = threading.RLock()
         self._topics: dict[str, _Topic] = {}
@@ -304,6 +311,13 @@ class BagRecorder:
             self._t_min = log_time_ns if self._t_min is None else min(self._t_min, log_time_ns)
             self._t_max = log_time_ns if self._t_max is None else max(self._t_max, log_time_ns)
             self._unflushed += 1
+            if self._flush_log_ns is not None:
+                if self._flushed_log_ns is None:
+                    self._flushed_log_ns = log_time_ns
+                elif log_time_ns - self._flushed_log_ns >= self._flush_log_ns:
+                    self._flush_locked()
+                    self._flushed_log_ns = log_time_ns
+                    return
             if self.flush_period_s is not None and time.monotonic() - self._last_flush >= self.flush_period_s:
                 self._flush_locked()
 

@@ -529,12 +529,14 @@ class TwinBagWriter:
     SCALARS = {T.HOOKLOAD_TOPIC: "hookload", T.SURFACE_TORQUE_TOPIC: "surface_torque", T.BIT_RPM_TOPIC: "bit_rpm"}
 
     def __init__(self, path: str | Path, *, scene_name: str = "", t0_ns: int = 0, custom: Mapping | None = None,
-                 stick_slip_period_s: float = 1.0, model: str = "axial_torsional", frame_id: str | None = None):
+                 stick_slip_period_s: float = 1.0, model: str = "axial_torsional", frame_id: str | None = None,
+                 flush_sim_period_s: float | None = 0.5):
         from drill_twin.bag.recorder import BagRecorder
         from drill_twin.interfaces.twin_messages import DEFAULT_FRAME_ID
 
         self.t0_ns = int(t0_ns)
-        self.rec = BagRecorder(path, custom_data={"drill_twin.scene": scene_name, **(custom or {})})
+        self.rec = BagRecorder(path, custom_data={"drill_twin.scene": scene_name, **(custom or {})},
+                               flush_log_period_s=flush_sim_period_s)  # <= 0.5 s of simulated time at risk
         for topic in self.CMD.values():  # every input topic, even one never commanded (as the node records)
             self.rec.add_topic(topic, T.FLOAT64)
         self.rec.add_topic(T.STATE_TOPIC, T.DRILL_STATE)
