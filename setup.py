@@ -42,7 +42,7 @@ setup(
     entry_points={
         "console_scripts": [
             "drill-twin = drill_twin.cli.main:main",
-            "drill_twin_node = drill_twin.ros.node:main",
+            "drill_twin_node = drill_twin.ros.node_main:main",
         ],
     },
 )

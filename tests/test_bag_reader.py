@@ -145,7 +145,11 @@ def test_corrupt_chunk_is_reported(tmp_path):
     data[i + 5] ^= 0xFF
     path.write_bytes(bytes(data))
     r = BagReader(path)
-    assert r.truncated and "corrupt CHUNK record" in r.truncated and r.message_count == 0
+    # issue 12: named with its byte offset and skipped (the scan goes on to the next chunk)
+    assert r.truncated and f"corrupt chunk at byte {r.corrupt_chunks[0][0]}" in r.truncated
+    assert r.message_count == 0  # the bag's only chunk
+    with pytest.raises(InputError, match="corrupt chunk at byte"):
+        BagReader(path, allow_truncated=False)
 
 
 def test_missing_topic_and_wrong_type(tmp_path):

@@ -80,6 +80,8 @@ from drill_twin.ros.input_guard import CHANNELS, LIMIT_ACTIONS, TIMEOUT_ACTIONS,
 from drill_twin.ros.pacing import POLICIES, Pacer
 from drill_twin.scene.plausibility import SETPOINT_LIMITS
 
+PERMANENT_FAILURE_S = 1.0  # no frame with outputs for this long (simulation time): diagnostics say ERROR
+
 # Default input-guard limits: the same table simulate and replay check setpoints against.
 DEFAULT_LIMITS = {"hook_velocity": SETPOINT_LIMITS["hook_velocity_m_s"],
                   "motor_voltage": SETPOINT_LIMITS["motor_voltage_v"], "rpm": SETPOINT_LIMITS["rpm_setpoint"]}
@@ -138,6 +140,8 @@ class FrameStepper:
         self.restores = 0
         self.last_error = ""
         self.last_failure_sim_s: float | None = None
+        self.last_good_sim_ns = 0       # stamp of the last frame with outputs (permanent failure: it stays)
+        self.consecutive_failures = 0
 
     def step(self, dt_s: float, setpoints: dict | None) -> dict | None:
         """Advance dt_s; outputs, or None when the frame failed and the last snapshot was restored."""
@@ -148,8 +152,11 @@ class FrameStepper:
             self.failures += 1
             self.last_error = str(exc) if isinstance(exc, SolverError) else f"{type(exc).__name__}: {exc}"
             self.last_failure_sim_s = self.sim_ns * 1e-9
+            self.consecutive_failures += 1
             self._recover()
             return None
+        self.consecutive_failures = 0
+        self.last_good_sim_ns = self.sim_ns
         if self.twin.t - self._snap.t >= self.snapshot_period_s:
             self._snap = self.twin.snapshot()
         return out
@@ -187,6 +194,7 @@ class DrillTwinNode(Node):
     """Twin, input guard and pacer behind ROS topics; `run()` is the paced loop."""
 
     def __init__(self, **kwargs):
+        self._stderr = None
         super().__init__(NODE_NAME, **kwargs)
         self._declare()
         p = self._params
@@ -260,6 +268,10 @@ class DrillTwinNode(Node):
             self._open_recording(p["recording.path"])
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self)
+        if p["throttle_solver_stderr"]:  # last: a construction that fails leaves stderr as it was
+            from drill_twin.ros.stderr_capture import StderrThrottle
+
+            self._stderr = StderrThrottle(period_s=1.0).start()
         self.get_logger().info(
             f"scene {scene.name} ({scene_path}), {self.fidelity} with {self.twin.model.neq} states, step "
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
@@ -315,6 +327,8 @@ class DrillTwinNode(Node):
             ("snapshot_period_s", 1.0, D("good-state snapshots for solver-failure recovery", lo=0.0, hi=600.0)),
             ("frame_id", DEFAULT_FRAME_ID, D("header.frame_id of state and stick_slip")),
             ("stats_file", "", D("write the pacing statistics as JSON here at shutdown; empty: off")),
+            ("throttle_solver_stderr", True, D("pass SUNDIALS' stderr lines on at most once a second (all are "
+                                               "counted in /diagnostics)")),
         ]
         self._params = {}
         for name, default, desc in specs:
@@ -469,6 +483,13 @@ class DrillTwinNode(Node):
         else:
             pace_msg = f"RTF {win['rtf']:.2f}, load {100 * win['load']:.0f} %, " \
                        f"p99 lateness {1e3 * rec['lateness_p99_s']:.2f} ms"
+        no_output_s = (self.stepper.sim_ns - self.stepper.last_good_sim_ns) * 1e-9 \
+            if self.stepper.consecutive_failures else 0.0
+        failing = no_output_s >= PERMANENT_FAILURE_S
+        if failing:  # frames keep coming but none has outputs: the twin is down, whatever the pacing says
+            pace_level = 2
+            pace_msg = (f"no measurements published for {no_output_s:.1f} s: the solver fails every frame "
+                        f"({self.stepper.last_error})")
         pacing = DiagnosticStatus(level=levels[pace_level], name=f"{NODE_NAME}: pacing", message=pace_msg,
                                   hardware_id=NODE_NAME)
         pacing.values = [
@@ -481,17 +502,23 @@ class DrillTwinNode(Node):
             _kv("ticks", summ["ticks"]), _kv("sim_time_s", self.stepper.sim_ns * 1e-9),
             _kv("step_period_s", self.period_s), _kv("real_time", self.real_time),
             _kv("overrun_policy", self.pacer.policy),
+            _kv("outputs_valid", not self.stepper.consecutive_failures), _kv("seconds_without_output", no_output_s),
         ]
         new_failures = self.stepper.failures - self._diag_mark[1]
-        solver = DiagnosticStatus(level=levels[2 if new_failures else 0], name=f"{NODE_NAME}: solver",
-                                  hardware_id=NODE_NAME,
-                                  message=(f"{new_failures} solver failure(s), restored the last good state: "
-                                           f"{self.stepper.last_error}") if new_failures else "ok")
+        solver_msg = (f"{new_failures} solver failure(s), restored the last good state: "
+                      f"{self.stepper.last_error}") if new_failures else "ok"
+        if failing:
+            solver_msg = (f"permanent failure: every frame for {no_output_s:.1f} s failed "
+                          f"({self.stepper.consecutive_failures} in a row): {self.stepper.last_error}")
+        solver = DiagnosticStatus(level=levels[2 if (new_failures or failing) else 0], name=f"{NODE_NAME}: solver",
+                                  hardware_id=NODE_NAME, message=solver_msg)
         stats = dict(self.twin.stats)
         solver.values = [_kv(k, v) for k, v in stats.items()] + [
             _kv("failures", self.stepper.failures), _kv("restores", self.stepper.restores),
             _kv("last_error", self.stepper.last_error), _kv("fidelity", self.fidelity),
-            _kv("states", self.twin.model.neq)]
+            _kv("states", self.twin.model.neq), _kv("consecutive_failures", self.stepper.consecutive_failures)]
+        if self._stderr is not None:  # SUNDIALS' own lines, throttled on stderr, counted here
+            solver.values += [_kv(k, v) for k, v in self._stderr.status().items()]
         now_in = self._input_clock_ns() * 1e-9
         gstat = self.guard.status(now_in)
         totals = self.guard.totals()
@@ -554,6 +581,9 @@ class DrillTwinNode(Node):
     def close(self) -> None:
         """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
         self._workers.shutdown(wait=True, cancel_futures=True)
+        if self._stderr is not None:
+            self._stderr.stop()
+            self._stderr = None
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()
@@ -591,14 +621,18 @@ class DrillTwinNode(Node):
 def main(args: list[str] | None = None, prog: str = "drill_twin_node") -> int:
     """`ros2 run drill_twin drill_twin_node [--ros-args ...]`: run until SIGINT/SIGTERM (or duration_s).
     Returns the exit status: 0, or 2 after a one-line error (scene, parameters)."""
-    rclpy.init(args=args)
     node = None
     rc = 0
+    started = False
     try:
+        rclpy.init(args=args)
         node = DrillTwinNode()
+        started = True
         node.run()
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        if not started:
+            print(f"{prog}: interrupted during start-up", file=sys.stderr)
+            rc = 130
     except (DrillTwinError, ParameterException) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         rc = 2
