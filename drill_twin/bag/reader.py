@@ -1,6 +1,7 @@
 """Read MCAP bags (ours or rosbag2's) for replay, with one-line InputErrors for bags that cannot be used.
 
-The whole file is scanned record by record at open, so a bag cut short (a recorder killed with SIGKILL,
+The whole file is scanned record by record at open (one chunk in memory at a time; payloads are read
+back from their chunk when `messages()` asks, so memory is about 40 bytes a message), so a bag cut short (a recorder killed with SIGKILL,
 a copy interrupted) is read up to its last complete chunk and `truncated` says where it stopped. Messages
 decode with drill_twin.interfaces when the bag's schema is our definition, else with a typestore built
 from the schema text the bag carries (so any rosbag2 bag with ros2msg schemas decodes).
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from array import array
 import struct
 from dataclasses import dataclass, field
 from io import BytesIO
@@ -75,10 +77,15 @@ class BagReader:
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
         self.topics: dict[str, TopicInfo] = {}
-        self._chan: list[int] = []
-        self._log: list[int] = []
-        self._pub: list[int] = []
-        self._data: list[bytes] = []
+        # per message, compact (8 bytes a number): channel, log and publish time, chunk and place in it
+        self._chan = array("q")
+        self._log = array("q")
+        self._pub = array("q")
+        self._where = array("q")
+        self._ordinal = array("q")
+        self._loose: dict[int, bytes] = {}
+        self._chunks: list[tuple[int, int]] = []  # (file offset, length) of each chunk record's body
+        self._chunk_cache: dict[int, list[bytes]] = {}
         self._decoders: dict[int, Any] = {}
         self.corrupt_chunks: list[tuple[int, str]] = []  # (byte offset, why) of chunks skipped
         self._scan()
@@ -97,27 +104,35 @@ class BagReader:
     # -- scanning -----------------------------------------------------------------------------------
 
     def _scan(self) -> None:
+        """Read the file record by record (a chunk at a time, never the whole file): message times and
+        where each message lives (chunk and position), not the payloads, which `messages()` reads back."""
         name = str(self.path)
-        try:
-            data = self.path.read_bytes()
-        except FileNotFoundError:
-            raise InputError(f"{name}: no such bag file") from None
-        except IsADirectoryError:
+        if self.path.is_dir():
             mcaps = sorted(self.path.glob("*.mcap"))
             if len(mcaps) == 1:  # a rosbag2 directory with one MCAP file
                 self.path = mcaps[0]
                 return self._scan()
-            raise InputError(f"{name} is a directory with {len(mcaps)} .mcap files; give one file") from None
+            raise InputError(f"{name} is a directory with {len(mcaps)} .mcap files; give one file")
+        try:
+            fh = self.path.open("rb")
+        except FileNotFoundError:
+            raise InputError(f"{name}: no such bag file") from None
         except OSError as exc:
             raise InputError(f"{name}: cannot read ({exc.strerror})") from None
-        size = len(data)
+        with fh:
+            self._scan_file(fh, name)
+
+    def _scan_file(self, fh, name: str) -> None:
+        size = os.fstat(fh.fileno()).st_size
         if size == 0:
             raise InputError(f"{name} is empty (0 bytes), not an MCAP bag")
-        if not data.startswith(MAGIC):
-            if MAGIC.startswith(data[:8]):
+        head = fh.read(len(MAGIC))
+        if head != MAGIC:
+            if MAGIC.startswith(head):
                 raise InputError(f"{name} is truncated after {size} bytes, inside the MCAP magic; nothing readable")
-            hint = " (SQLite: a rosbag2 .db3 bag; convert it to MCAP)" if data.startswith(b"SQLite format 3") else ""
-            raise InputError(f"{name} is not an MCAP file (starts with {data[:8]!r}){hint}")
+            head += fh.read(16)
+            hint = " (SQLite: a rosbag2 .db3 bag; convert it to MCAP)" if head.startswith(b"SQLite format 3") else ""
+            raise InputError(f"{name} is not an MCAP file (starts with {head[:8]!r}){hint}")
         pos = len(MAGIC)
         footer_seen = False
         while pos < size:
@@ -125,17 +140,18 @@ class BagReader:
             if size - pos < 9:
                 self._cut(start, size, "in the middle of a record header")
                 return
-            opcode = data[pos]
-            (length,) = struct.unpack_from("<Q", data, pos + 1)
+            rec_head = fh.read(9)
+            opcode = rec_head[0]
+            (length,) = struct.unpack_from("<Q", rec_head, 1)
             pos += 9
             kind = _RECORD_NAMES.get(opcode, f"0x{opcode:02x}")
             if length > size - pos:
                 self._cut(start, size, f"inside a {kind} record of {length} bytes")
                 return
-            body = data[pos:pos + length]
+            body = fh.read(length)
             pos += length
             try:
-                self._record(opcode, body)
+                self._record(opcode, body, pos - length)
             except Exception as exc:  # noqa: BLE001 - mcap, zstd, lz4 and struct all raise their own kinds
                 if opcode == Opcode.CHUNK:  # framing intact: report it with its offset, go on to the next
                     self.corrupt_chunks.append((start, f"{type(exc).__name__}: {str(exc)[:120]}"))
@@ -148,7 +164,7 @@ class BagReader:
         if not footer_seen:
             self._cut(pos, size, "without footer: the recording was not closed")
             return
-        if data[pos:pos + 8] != MAGIC:
+        if fh.read(8) != MAGIC:
             self._cut(pos, size, "after the footer, without the closing magic")
 
     def _cut(self, offset: int, size: int, where: str) -> None:
@@ -157,7 +173,7 @@ class BagReader:
         self.truncated = (f"{self.path} is truncated: it stops at byte {offset} of {size} {where}; "
                           f"{n} messages before that are readable{last}")
 
-    def _record(self, opcode: int, body: bytes) -> None:
+    def _record(self, opcode: int, body: bytes, offset: int = 0) -> None:
         stream = ReadDataStream(BytesIO(body))
         if opcode == Opcode.HEADER:
             self.header = Header.read(stream)
@@ -171,26 +187,55 @@ class BagReader:
             self._message(Message.read(stream, len(body)))
         elif opcode == Opcode.CHUNK:
             # all records of the chunk first: a chunk that fails half-way adds nothing
-            for rec in list(breakup_chunk(Chunk.read(stream), validate_crc=True)):
-                if isinstance(rec, Message):
-                    self._message(rec)
-                elif isinstance(rec, Schema):
+            records = list(breakup_chunk(Chunk.read(stream), validate_crc=True))
+            for rec in records:
+                if isinstance(rec, Schema):
                     self.schemas.setdefault(rec.id, rec)
                 elif isinstance(rec, Channel):
                     self.channels.setdefault(rec.id, rec)
+            msgs = [rec for rec in records if isinstance(rec, Message)]
+            unknown = next((m.channel_id for m in msgs if m.channel_id not in self.channels), None)
+            if unknown is not None:
+                raise ValueError(f"message on unknown channel {unknown}")
+            chunk_no = len(self._chunks)
+            for ordinal, rec in enumerate(msgs):
+                self._message(rec, chunk_no, ordinal)
         elif opcode == Opcode.METADATA:
             m = Metadata.read(stream)
             self.metadata[m.name] = dict(m.metadata)  # the last record of a name wins, as in rosbag2
         elif opcode == Opcode.FOOTER:
             Footer.read(stream)
+        if opcode == Opcode.CHUNK:
+            self._chunks.append((offset, len(body)))
 
-    def _message(self, m: Message) -> None:
+    def _message(self, m: Message, chunk_no: int = -1, ordinal: int = 0) -> None:
         if m.channel_id not in self.channels:
             raise ValueError(f"message on unknown channel {m.channel_id}")
+        if chunk_no < 0:  # a message outside chunks (rare): its payload is kept
+            self._loose[len(self._log)] = m.data
         self._chan.append(m.channel_id)
         self._log.append(m.log_time)
         self._pub.append(m.publish_time)
-        self._data.append(m.data)
+        self._where.append(chunk_no)
+        self._ordinal.append(ordinal)
+
+    def _payload(self, i: int) -> bytes:
+        """The payload of message i: kept (outside chunks) or read back from its chunk (LRU of 4 chunks)."""
+        c = self._where[i]
+        if c < 0:
+            return self._loose[i]
+        msgs = self._chunk_cache.get(c)
+        if msgs is None:
+            offset, length = self._chunks[c]
+            with self.path.open("rb") as fh:
+                fh.seek(offset)
+                body = fh.read(length)
+            chunk = Chunk.read(ReadDataStream(BytesIO(body)))
+            msgs = [r.data for r in breakup_chunk(chunk, validate_crc=False) if isinstance(r, Message)]
+            if len(self._chunk_cache) >= 4:
+                self._chunk_cache.pop(next(iter(self._chunk_cache)))
+            self._chunk_cache[c] = msgs
+        return msgs[self._ordinal[i]]
 
     def _build_topics(self) -> None:
         for cid, ch in sorted(self.channels.items()):
@@ -365,7 +410,7 @@ class BagReader:
             if (start_ns is not None and lt < start_ns) or (stop_ns is not None and lt >= stop_ns):
                 continue
             ch = self.channels[cid]
-            payload: Any = self._data[i]
+            payload: Any = self._payload(i)
             if decode:
                 dec = self._decoder(cid)
                 try:

@@ -77,11 +77,6 @@ def read_setpoints(path: str) -> list[tuple[float, dict]]:
     return rows
 
 
-def _stats(rec: dict) -> dict:
-    return {k: {"mean": float(np.mean(v)), "min": float(np.min(v)), "max": float(np.max(v)),
-                "std": float(np.std(v))} for k, v in rec.items() if k != "t_s"}
-
-
 def plot(rec: dict, path: str, title: str) -> None:
     import matplotlib
 
@@ -112,10 +107,57 @@ def plot(rec: dict, path: str, title: str) -> None:
     plt.close(fig)
 
 
+class FrameSink:
+    """Where the frames of a run go: running statistics always (Welford: mean, std, min, max), a CSV file
+    row by row when given (so a long run's memory does not grow with its duration), and arrays in memory
+    only when kept (a plot or .npz needs them)."""
+
+    def __init__(self, names, n: int, keep: bool, csv_fh=None):
+        self.names = list(names)
+        k = len(self.names)
+        self.count = 0
+        self.mean = np.zeros(k)
+        self.m2 = np.zeros(k)
+        self.lo = np.full(k, np.inf)
+        self.hi = np.full(k, -np.inf)
+        self.first_t = self.last_t = float("nan")
+        self.rec = {name: np.empty(n) for name in self.names} if keep else None
+        self._csv = None
+        if csv_fh is not None:
+            self._csv = csv.writer(csv_fh)
+            self._csv.writerow(self.names)
+
+    def add(self, i: int, out: dict) -> None:
+        row = np.array([out[name] for name in self.names], dtype=float)
+        self.count += 1
+        d = row - self.mean
+        self.mean += d / self.count
+        self.m2 += d * (row - self.mean)
+        np.minimum(self.lo, row, out=self.lo)
+        np.maximum(self.hi, row, out=self.hi)
+        if self.count == 1:
+            self.first_t = row[0]
+        self.last_t = row[0]
+        if self.rec is not None:
+            for j, name in enumerate(self.names):
+                self.rec[name][i] = row[j]
+        if self._csv is not None:
+            self._csv.writerow([repr(float(x)) for x in row])
+
+    def stats(self) -> dict:
+        std = np.sqrt(self.m2 / max(self.count, 1))
+        return {name: {"mean": float(self.mean[j]), "min": float(self.lo[j]), "max": float(self.hi[j]),
+                       "std": float(std[j])} for j, name in enumerate(self.names) if name != "t_s"}
+
+
+OUT_SUFFIXES = (".csv", ".npz")
+
+
 def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = None, progress: bool = True,
-             record: str | None = None):
-    """Run the twin; returns (record dict of arrays, summary dict). `record`: MCAP bag to write the run to
-    (bag.replay.TwinBagWriter, the node's topics and messages)."""
+             record: str | None = None, out_csv=None, keep: bool = True):
+    """Run the twin; returns (record dict of arrays or None when not `keep`, summary dict). `record`: MCAP
+    bag to write the run to (bag.replay.TwinBagWriter, the node's topics and messages); `out_csv`: an open
+    text file the frames stream into as CSV rows."""
     from drill_twin.models.axial_torsional import OUTPUT_NAMES
     from drill_twin.scene import load_scene
     from drill_twin.scene.plausibility import print_warnings
@@ -126,12 +168,13 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         raise InputError(f"--duration must be a positive finite number of seconds, got {duration_s}")
     scene = load_scene(scene_path)
     print_warnings(scene, "simulate")
-    check_frames(duration_s, scene.section("solver").frame_s, what="--duration", keys="--duration or solver.frame")
+    check_frames(duration_s, scene.section("solver").frame_s, what="--duration", keys="--duration or solver.frame",
+                 kept_in_memory=keep)
     schedule = read_setpoints(setpoints_path) if setpoints_path else []
     twin = Twin.from_scene(scene)
     frame = twin.frame_s
     n = max(1, int(round(duration_s / frame)))
-    rec = {name: np.empty(n) for name in ("t_s",) + OUTPUT_NAMES}
+    sink = FrameSink(("t_s",) + OUTPUT_NAMES, n, keep, out_csv)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -155,8 +198,7 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
             out = twin.advance(frame, sp or None)
             if i == 0:
                 wall_first = time.perf_counter() - wall0  # includes numba's one-off kernel compile or cache load
-            for name in rec:
-                rec[name][i] = out[name]
+            sink.add(i, out)
             if writer is not None:
                 writer.write_state(out["t_s"], out, twin)
             if bar is not None:
@@ -168,40 +210,55 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
     if bar is not None:
         bar.close()
     ind = twin.indicators()
+    t_first, t_last = sink.first_t, sink.last_t
     summary = {
         "scene": scene.name,
-        "duration_s": float(rec["t_s"][-1]),
+        "duration_s": float(t_last),
         "wall_s": wall,
         "first_frame_wall_s": wall_first,
         # RTF of the run after its first frame, which carries the one-off kernel compile or cache load
-        "rtf": float((rec["t_s"][-1] - rec["t_s"][0]) / (wall - wall_first)) if n > 1 and wall > wall_first
-        else float(rec["t_s"][-1] / wall),
-        "rtf_with_startup": float(rec["t_s"][-1] / wall) if wall > 0 else float("inf"),
+        "rtf": float((t_last - t_first) / (wall - wall_first)) if n > 1 and wall > wall_first
+        else float(t_last / wall),
+        "rtf_with_startup": float(t_last / wall) if wall > 0 else float("inf"),
         "frame_s": frame,
         "states": twin.model.neq,
         "elements": twin.model.n_el,
         "first_torsional_period_s": twin.period_estimate_s,
-        "outputs": _stats(rec),
+        "outputs": sink.stats(),
         "stick_slip": ind.as_dict(),
         "solver": twin.stats,
         "warnings": [w.as_dict() for w in scene.warnings],
     }
-    return rec, summary
+    return sink.rec, summary
 
 
 def run(args) -> int:
-    rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress,
-                            record=args.record)
-    if args.out:
-        out = Path(args.out)
-        if out.suffix == ".npz":
-            np.savez(out, **rec)
-        else:
-            names = list(rec)
-            with out.open("w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(names)
-                w.writerows(np.column_stack([rec[k] for k in names]).tolist())
+    import contextlib
+
+    from drill_twin.scene.input_gate import output_path
+    from drill_twin.scene.safe_write import atomic_output
+
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        if out.suffix not in OUT_SUFFIXES:
+            raise InputError(f"--out {out}: unknown format {out.suffix or '(no suffix)'!r}; "
+                             f"give {' or '.join(OUT_SUFFIXES)}")
+        output_path(out)
+    for path, option in ((args.record, "--record"), (args.plot, "--plot")):
+        if path:
+            output_path(path, option)
+    keep = bool(args.plot) or (out is not None and out.suffix == ".npz")
+    with contextlib.ExitStack() as stack:
+        fh = None
+        if out is not None and out.suffix == ".csv":  # rows stream to a temporary file, renamed when done
+            tmp = stack.enter_context(atomic_output(out))
+            fh = stack.enter_context(tmp.open("w", newline=""))
+        rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress,
+                                record=args.record, out_csv=fh, keep=keep)
+    if out is not None and out.suffix == ".npz":
+        with atomic_output(out) as tmp:
+            with tmp.open("wb") as fz:
+                np.savez(fz, **rec)
     if args.plot:
         plot(rec, args.plot, f"{summary['scene']}: RTF {summary['rtf']:.1f}")
     if args.json:
