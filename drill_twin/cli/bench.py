@@ -17,6 +17,7 @@ BENCHES: dict[str, str] = {
     "ancf": "drill_twin.bench.ancf",
     "node": "drill_twin.bench.node",
     "jacobian": "drill_twin.bench.jacobian",
+    "soak": "drill_twin.bench.soak",
 }
 
 
