@@ -32,4 +32,5 @@
     snapshot_period_s: 1.0         # good-state snapshots for solver-failure recovery
     frame_id: rig
     stats_file: ""                 # pacing statistics as JSON at shutdown; empty: off
+    throttle_solver_stderr: true   # SUNDIALS' stderr lines at most once a second (all counted in /diagnostics)
     use_sim_time: false            # true with real_time true: step in lockstep with an external /clock

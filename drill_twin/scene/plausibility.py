@@ -98,14 +98,14 @@ def _bit_radius(scene):
 def _mud_denser_than_steel(scene):
     rho = scene.fluid.density_kg_m3
     densest = max(c.density_kg_m3 for c in scene.string)
-    if rho >= max(STEEL_DENSITY, densest):
+    if rho > max(STEEL_DENSITY, densest) * (1 + 1e-9):  # as dense as steel (weightless) is a test case
         yield ("fluid.density", f"{rho / 1000:g} sg is denser than the steel string ({densest / 1000:g} sg): "
                                 "the string would float")
 
 
 def _mud_heavy(scene):
     rho = scene.fluid.density_kg_m3
-    if 2600.0 < rho < STEEL_DENSITY:
+    if 2600.0 < rho <= max(STEEL_DENSITY, max(c.density_kg_m3 for c in scene.string)) * (1 + 1e-9):
         yield ("fluid.density", f"{rho / 1000:g} sg is heavier than any drilling mud (at most about 2.5 sg)")
 
 
