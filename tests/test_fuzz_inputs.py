@@ -234,7 +234,9 @@ def _run(n, tmp_path_factory, capsys):
     return count
 
 
-def test_fuzz_fast_subset(tmp_path_factory, capsys):
+def test_fuzz_fast_subset(tmp_path_factory, capsys, request):
+    if request.config.getoption("--runslow"):
+        pytest.skip("the full fuzz run covers it")
     assert _run(FAST, tmp_path_factory, capsys) == 5 * FAST
 
 

@@ -361,3 +361,20 @@ def test_broken_pipe_is_silent(tmp_path):
     err = proc.stderr.read().decode()
     proc.wait(timeout=60)
     assert "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("topic, value, name", [("/drill_twin/cmd/rpm", 1e300, "rpm_setpoint"),
+                                                ("/drill_twin/cmd/hook_velocity", 50.0, "hook_velocity_m_s")])
+def test_replayed_bag_setpoints_are_held_to_the_node_limits(topic, value, name, tmp_path, capsys):
+    from drill_twin.bag.recorder import BagRecorder
+
+    path = tmp_path / "sp.mcap"
+    with BagRecorder(path, flush_period_s=None) as rec:
+        for t in (topic, "/drill_twin/measured/bit_rpm"):
+            rec.add_topic(t, "std_msgs/msg/Float64")
+        for i in range(200):
+            ns = i * 10_000_000
+            rec.write("/drill_twin/measured/bit_rpm", {"data": 60.0}, ns, ns)
+            if i in (0, 100):
+                rec.write(topic, {"data": value if i == 100 else 1.0}, ns, ns)
+    one_line_error(*cli(["replay", path, "--scene", TWIN_SCENE], capsys), topic, name, "outside the accepted")

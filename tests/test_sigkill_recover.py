@@ -88,7 +88,9 @@ def _loss_s(path: Path, last_reported: float) -> float:
     return last_reported - t_bag
 
 
-def test_sigkill_once_loses_under_a_second_and_recovers(tmp_path):
+def test_sigkill_once_loses_under_a_second_and_recovers(tmp_path, request):
+    if request.config.getoption("--runslow"):
+        pytest.skip("the ten-try test covers it")
     path = tmp_path / "k.mcap"
     last = _kill_run(path, 2.0)
     assert last > 1.0
@@ -98,11 +100,14 @@ def test_sigkill_once_loses_under_a_second_and_recovers(tmp_path):
 
 @pytest.mark.slow
 def test_sigkill_at_random_times_ten_tries(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
     rng = random.Random(12)
+    runs = [(tmp_path / f"k{i}.mcap", rng.uniform(0.2, 3.0)) for i in range(10)]
+    with ThreadPoolExecutor(max_workers=2) as pool:  # two children at a time (CI has two cores)
+        lasts = list(pool.map(lambda r: _kill_run(*r), runs))
     losses = []
-    for i in range(10):
-        path = tmp_path / f"k{i}.mcap"
-        last = _kill_run(path, rng.uniform(0.2, 3.0))
+    for i, ((path, _), last) in enumerate(zip(runs, lasts)):
         losses.append(_loss_s(path, last))
         _check_recovered(path, tmp_path / f"rec{i}.mcap")
     print("simulated seconds lost per kill:", [round(x, 3) for x in losses])
