@@ -92,3 +92,39 @@ def test_sigint_during_start_up_is_one_line(after_s, tmp_path):
     lines = [line for line in err.splitlines() if line.strip()]
     if not any("states, step" in line for line in lines):  # still starting up when the signal came
         assert len(lines) <= 1 and proc.returncode in (130, -signal.SIGINT), err
+
+
+ROGUE = """
+import time
+from drill_twin.ros import rclpy_compat as rclpy
+from drill_twin.ros.rclpy_compat.msg import message_class
+from drill_twin.ros.rclpy_compat.node import Node
+rclpy.init()
+node = Node("rogue")
+String = message_class("std_msgs/msg/String")
+pub = node.create_publisher(String, "/drill_twin/cmd/rpm", 10)
+for _ in range(300):
+    pub.publish(String(data="120"))
+    time.sleep(0.05)
+"""
+
+
+def test_wrong_type_publisher_on_a_command_topic_is_counted(ros_env):  # noqa: F811
+    node = make_node("-p", "real_time:=false", "-p", "throttle_solver_stderr:=false")
+    proc = subprocess.Popen([sys.executable, "-c", ROGUE], env={**os.environ, "PYTHONPATH": str(REPO)},
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        vals, inputs = {}, None
+        for _ in range(150):
+            diag = node.diagnostics(node.stepper.sim_ns)
+            (inputs,) = [s for s in diag.status if s.name == "drill_twin: inputs"]
+            vals = {kv.key: kv.value for kv in inputs.values}
+            if vals["rpm.wrong_type_publishers"] == "1":
+                break
+            time.sleep(0.1)
+        assert vals["rpm.wrong_type_publishers"] == "1" and vals["hook_velocity.wrong_type_publishers"] == "0"
+        assert inputs.level == 1 and "std_msgs/msg/String" in inputs.message
+    finally:
+        proc.kill()
+        proc.wait()
+        node.destroy_node()

@@ -531,6 +531,12 @@ class DrillTwinNode(Node):
                          f"({totals['rejected']} rejected, {totals['clamped']} clamped in total)")
         if stale:
             parts.append(f"stale: {', '.join(stale)} ({self.guard.timeout_action})")
+        wrong = self._wrong_type_publishers()
+        if any(wrong.values()):  # DDS never delivers their messages: say so, or they vanish silently
+            in_level = 1
+            parts.append("; ".join(f"{self.subs[ch].topic_name}: {len(ts)} publisher(s) of {', '.join(sorted(set(ts)))} "
+                                   "(expected std_msgs/msg/Float64), their messages are ignored"
+                                   for ch, ts in wrong.items() if ts))
         inputs = DiagnosticStatus(level=levels[in_level], name=f"{NODE_NAME}: inputs", hardware_id=NODE_NAME,
                                   message="; ".join(parts) if parts else "ok")
         vals = [_kv(k, v) for k, v in totals.items()]
@@ -540,6 +546,7 @@ class DrillTwinNode(Node):
                      _kv(f"{ch}.clamped", s["clamped"]), _kv(f"{ch}.timeouts", s["timeouts"]),
                      _kv(f"{ch}.last_rejected", s["last_rejected"])]
             vals += [_kv(f"{ch}.rejected_{r}", n) for r, n in s["rejected"].items()]
+        vals += [_kv(f"{ch}.wrong_type_publishers", len(ts)) for ch, ts in wrong.items()]
         vals.append(_kv("timeout_action", self.guard.timeout_action))
         vals.append(_kv("setpoint_timeout_s", self.guard.timeout_s))
         inputs.values = vals
@@ -548,6 +555,17 @@ class DrillTwinNode(Node):
         arr.status = [pacing, solver, inputs]
         self._diag_mark = (self.guard.events, self.stepper.failures)
         return arr
+
+    def _wrong_type_publishers(self) -> dict:
+        """{channel: [type, ...]} of the publishers on each command topic whose type is not Float64."""
+        out = {}
+        for ch, sub in self.subs.items():
+            try:
+                infos = self.get_publishers_info_by_topic(sub.topic_name)
+            except Exception:  # noqa: BLE001 - graph queries are best effort
+                infos = []
+            out[ch] = [i.topic_type for i in infos if i.topic_type.replace("/msg/", "/") != "std_msgs/Float64"]
+        return out
 
     def _publish_diagnostics(self, stamp_ns: int) -> None:
         self._last_diag_wall = time.monotonic()

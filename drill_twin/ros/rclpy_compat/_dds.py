@@ -169,6 +169,27 @@ class DdsParticipant:
         qos = to_dds_qos(profile, interfaces.type_hash(ros_typename(msg_type)), reader=True)
         return DataReader(self.subscriber, self.topic("rt" + fq_topic, msg_type), qos=qos)
 
+    # -- discovered writers (DCPSPublication) ------------------------------------------------
+    def publications(self, fq_topic: str) -> list[tuple[str, str]]:
+        """(DDS type name, participant key) of every writer discovered on a ROS topic, ours included."""
+        from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
+        from cyclonedds.core import InstanceState
+
+        with self._lock:
+            if getattr(self, "_pub_reader", None) is None:
+                self._pub_reader = BuiltinDataReader(self.participant, BuiltinTopicDcpsPublication)
+            samples = self._pub_reader.read(N=4096)
+        out = {}
+        for smp in samples:
+            info = getattr(smp, "sample_info", None)
+            alive = info is None or info.instance_state == InstanceState.Alive
+            if smp.topic_name == "rt" + fq_topic:
+                if alive:
+                    out[smp.key] = (smp.type_name, str(smp.participant_key))
+                else:
+                    out.pop(smp.key, None)
+        return list(out.values())
+
     # -- graph (ros_discovery_info) ---------------------------------------------------------
     def add_node(self, namespace: str, name: str) -> None:
         with self._lock:

@@ -226,6 +226,17 @@ class Node:
                     self.declare_parameter(name, value)
 
     # -- names --------------------------------------------------------------------------------
+    def get_publishers_info_by_topic(self, topic_name: str) -> list:
+        """Writers discovered on a topic (rclpy's TopicEndpointInfo, with the fields the node reads:
+        topic_type as pkg/msg/Name)."""
+        from types import SimpleNamespace
+
+        from drill_twin import interfaces
+
+        fq = self.resolve_topic_name(topic_name)
+        return [SimpleNamespace(topic_type=interfaces.normalize(t), participant=p)
+                for t, p in self.context.dds.publications(fq)]
+
     def get_name(self) -> str:
         return self._name
 
