@@ -353,14 +353,15 @@ def test_flipped_byte_in_a_zstd_chunk_is_reported_with_offset_and_skipped(where,
 def test_broken_pipe_is_silent(tmp_path):
     import subprocess
 
-    code = ("import sys; from drill_twin.cli.main import main; sys.exit(main(['scene', '--format']))")
+    scene = ROOT / "config" / "scenes" / "vertical.yaml"
+    code = f"import sys; from drill_twin.cli.main import main; sys.exit(main(['td', '{scene}', '--json']))"
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             cwd=ROOT, env={**__import__("os").environ, "PYTHONPATH": str(ROOT)})
     proc.stdout.read(10)
-    proc.stdout.close()  # `| head -c 10`
+    proc.stdout.close()  # `td --json | head -c 10`
     err = proc.stderr.read().decode()
-    proc.wait(timeout=60)
-    assert "Traceback" not in err, err
+    proc.wait(timeout=120)
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
 
 
 @pytest.mark.parametrize("topic, value, name", [("/drill_twin/cmd/rpm", 1e300, "rpm_setpoint"),
