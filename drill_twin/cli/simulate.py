@@ -227,6 +227,7 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         "outputs": sink.stats(),
         "stick_slip": ind.as_dict(),
         "solver": twin.stats,
+        "jacobian_storage": twin.solver.jacobian_storage,
         "warnings": [w.as_dict() for w in scene.warnings],
     }
     return sink.rec, summary

@@ -97,7 +97,9 @@ SOLVER_FIELDS = [
     Field("frame", "s", default=0.01, check=("range", 1e-5, 1.0), attr="frame_s",
           doc="output frame of advance() (one real-time step: 10 us to 1 s)"),
     Field("max_step", "s", default=0.0, check="nonneg", attr="max_step_s", doc="0: unbounded"),
-    Field("jacobian", kind=str, default="numba_fd", check=("choice", JACOBIANS)),
+    Field("jacobian", kind=str, default="numba_fd", check=("choice", JACOBIANS),
+          doc="numba_fd: coloured forward differences (through a dense array while it is <= 64 MiB, "
+              "beyond that SUNDIALS' band quotients, O(N x bandwidth)); sundials_dq: always SUNDIALS'"),
     Field("exact_frames", kind=bool, default=False, doc="stop exactly at every frame (tstop)"),
     Field("setpoint_ramp", "s", default=0.0, check="nonneg", attr="setpoint_ramp_s",
           doc="0: setpoint changes are steps (re-initialise); >0: linear ramps, no re-initialisation"),
