@@ -61,10 +61,11 @@ class Pendulum:
         yd[1] = y[2]
         yd[2] = self.k * (y[0] - y[1]) / self.J
 
-    def jac(self, t, y, f, jac):
-        jac[:] = 0.0
-        jac[1, 2] = 1.0
-        jac[2, 0], jac[2, 1] = self.k / self.J, -self.k / self.J
+    def jac_band(self, t, y, f, ab):  # compact band: ab[uband + i - j, j] = df_i/dy_j
+        u = self.uband
+        ab[:] = 0.0
+        ab[u + 1 - 2, 2] = 1.0
+        ab[u + 2 - 0, 0], ab[u + 2 - 1, 1] = self.k / self.J, -self.k / self.J
 
     def atol_vector(self, atol):
         return np.full(3, atol)

@@ -37,6 +37,7 @@ from drill_twin.bag.signals import (CMD_SURFACE_RPM_TOPIC, CMD_WOB_TOPIC, COMPAR
                                     open_replay_bag)
 from drill_twin.bag.twin_bag import TwinBagWriter, initial_commands, record_twin  # noqa: F401
 from drill_twin.errors import InputError
+from drill_twin.scene.resource_guard import check_frames
 
 # outputs a kinematic top drive does not model (the motor is not simulated): not reported, not compared
 NOT_MODELLED_KINEMATIC = ("motor_current_a", "motor_voltage_v")
@@ -156,6 +157,7 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
     overrides = {} if opts.frame_s is None else {"frame_s": float(opts.frame_s)}
     twin = Twin.from_scene(scene_obj, **overrides)
     dt = twin.frame_s
+    check_frames(t1 - t_start, dt, what="replay window", keys="--window or --frame")
     ramp = getattr(twin, "setpoint_ramp_s", 0.0) or 0.0
     n = int(math.floor((t1 - t_start) / dt + 1e-9))
     if n < 1:
@@ -222,6 +224,7 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
         if name == "bit_rpm":
             metrics[name]["stick_slip"] = stick_slip_compare(ts[sel], pred[sel], m[sel])
     ind = twin.indicators()
+    reader.warnings.extend(w.text() for w in scene_obj.warnings)
     info = {
         "bag": str(reader.path), "scene": scene_obj.name, "time_base": "bag time (log time, s)",
         "bag_start_s": t_bag0, "window_s": [t0, t1], "warmup_s": t0 - t_start, "warmup_requested_s": opts.warmup_s,

@@ -13,6 +13,7 @@ from drill_twin.bag import topics as T
 from drill_twin.bag.reader import BagReader
 from drill_twin.errors import InputError
 from drill_twin.models.outputs import STATE_OUTPUTS
+from drill_twin.scene.plausibility import check_setpoint
 
 # The surface RPM a kinematic top drive imposes, as a command (the twin records what it imposed here);
 # logged rig data carry it as the measured top-drive RPM instead.
@@ -200,6 +201,9 @@ def bag_signals(reader: BagReader, opts, scene_mode: str) -> tuple[dict, dict, f
         raise InputError(f"{reader.path} has no measured topic to compare the twin with ({cands}, or "
                          f"{T.STATE_TOPIC})")
     reader.check_times([s.topic.split(".")[0] for s in (*drive.values(), *refs.values())])
+    for sp, sig in drive.items():  # the node's input-guard limits (scene.plausibility.SETPOINT_LIMITS)
+        i = int(np.argmax(np.abs(sig.v)))
+        check_setpoint(sp, sig.v[i], f"{reader.path}: {sig.topic} at {sig.t[i]:.6g} s")
     for sig in drive.values():
         if sig.kind == "measured":
             sig.v = lowpass(sig.t, despike(sig.t, sig.v, opts.despike_s), opts.lowpass_hz)

@@ -17,6 +17,8 @@ BENCHES: dict[str, str] = {
     "ancf": "drill_twin.bench.ancf",
     "node": "drill_twin.bench.node",
     "bdf-order": "drill_twin.bench.bdf_order",
+    "jacobian": "drill_twin.bench.jacobian",
+    "soak": "drill_twin.bench.soak",
 }
 
 

@@ -35,8 +35,9 @@ class TwinModel(Protocol):
     def rhs(self, t: float, y: np.ndarray, yd: np.ndarray) -> None:
         """Fill yd with f(t, y)."""
 
-    def jac(self, t: float, y: np.ndarray, f: np.ndarray, jac: np.ndarray) -> None:
-        """Fill the band of jac (N, N) with df/dy at (t, y), f = f(t, y)."""
+    def jac_band(self, t: float, y: np.ndarray, f: np.ndarray, ab: np.ndarray) -> None:
+        """Fill compact band storage ab[uband + i - j, j] = df_i/dy_j at (t, y), f = f(t, y); shape
+        (lband + uband + 1, N), O(N x bandwidth) (solve.bdf.BDFIntegrator's band_jac)."""
 
     def atol_vector(self, atol: float) -> np.ndarray:
         """Absolute tolerance per unknown from the scene's scalar atol."""

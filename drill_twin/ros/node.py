@@ -50,6 +50,13 @@ from drill_twin.interfaces.twin_messages import (DEFAULT_FRAME_ID, SCALAR_OUTPUT
                                                  stick_slip_fields)
 from drill_twin.ros.input_guard import CHANNELS, LIMIT_ACTIONS, TIMEOUT_ACTIONS, InputGuard
 from drill_twin.ros.pacing import POLICIES, Pacer
+from drill_twin.scene.plausibility import SETPOINT_LIMITS
+
+PERMANENT_FAILURE_S = 1.0  # no frame with outputs for this long (simulation time): diagnostics say ERROR
+
+# Default input-guard limits: the same table simulate and replay check setpoints against.
+DEFAULT_LIMITS = {"hook_velocity": SETPOINT_LIMITS["hook_velocity_m_s"],
+                  "motor_voltage": SETPOINT_LIMITS["motor_voltage_v"], "rpm": SETPOINT_LIMITS["rpm_setpoint"]}
 
 NODE_NAME = "drill_twin"
 DEFAULT_SCENE = "config/scenes/stick_slip_vertical_5000m.yaml"
@@ -105,6 +112,8 @@ class FrameStepper:
         self.restores = 0
         self.last_error = ""
         self.last_failure_sim_s: float | None = None
+        self.last_good_sim_ns = 0       # stamp of the last frame with outputs (permanent failure: it stays)
+        self.consecutive_failures = 0
 
     def step(self, dt_s: float, setpoints: dict | None) -> dict | None:
         """Advance dt_s; outputs, or None when the frame failed and the last snapshot was restored."""
@@ -115,8 +124,11 @@ class FrameStepper:
             self.failures += 1
             self.last_error = str(exc) if isinstance(exc, SolverError) else f"{type(exc).__name__}: {exc}"
             self.last_failure_sim_s = self.sim_ns * 1e-9
+            self.consecutive_failures += 1
             self._recover()
             return None
+        self.consecutive_failures = 0
+        self.last_good_sim_ns = self.sim_ns
         if self.twin.t - self._snap.t >= self.snapshot_period_s:
             self._snap = self.twin.snapshot()
         return out
@@ -154,6 +166,7 @@ class DrillTwinNode(Node):
     """Twin, input guard and pacer behind ROS topics; `run()` is the paced loop."""
 
     def __init__(self, **kwargs):
+        self._stderr = None
         super().__init__(NODE_NAME, **kwargs)
         self._declare()
         p = self._params
@@ -229,6 +242,10 @@ class DrillTwinNode(Node):
         self._spin_executor = SingleThreadedExecutor()
         self._spin_executor.add_node(self)
         self._stop = threading.Event()      # set by SIGINT/SIGTERM (main): the loop ends before rclpy does
+        if p["throttle_solver_stderr"]:  # last: a construction that fails leaves stderr as it was
+            from drill_twin.ros.stderr_capture import StderrThrottle
+
+            self._stderr = StderrThrottle(period_s=1.0).start()
         self.get_logger().info(
             f"scene {scene.name} ({scene_path}), {self.fidelity} with {self.twin.model.neq} states, step "
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
@@ -275,9 +292,9 @@ class DrillTwinNode(Node):
             ("safe.motor_voltage_v", 0.0, D("ramp_to_safe target of the motor voltage, V", lo=-5000.0, hi=5000.0)),
             ("safe.rpm", 0.0, D("ramp_to_safe target of the RPM setpoint", lo=-1000.0, hi=1000.0)),
             ("safe.ramp_time_s", 5.0, D("time of the ramp from the last value to the safe value", lo=0.0, hi=600.0)),
-            ("limits.hook_velocity_m_s", [-2.0, 2.0], D("accepted [min, max] of cmd/hook_velocity, m/s")),
-            ("limits.motor_voltage_v", [-1000.0, 1000.0], D("accepted [min, max] of cmd/motor_voltage, V")),
-            ("limits.rpm", [-300.0, 300.0], D("accepted [min, max] of cmd/rpm, rev/min")),
+            ("limits.hook_velocity_m_s", list(DEFAULT_LIMITS["hook_velocity"]), D("accepted [min, max] of cmd/hook_velocity, m/s")),
+            ("limits.motor_voltage_v", list(DEFAULT_LIMITS["motor_voltage"]), D("accepted [min, max] of cmd/motor_voltage, V")),
+            ("limits.rpm", list(DEFAULT_LIMITS["rpm"]), D("accepted [min, max] of cmd/rpm, rev/min")),
             ("limit_action", "reject", D("out-of-limit setpoints: reject (keep the last good value) or clamp",
                                          constraints=" | ".join(LIMIT_ACTIONS))),
             ("recording.path", "", D("record the node's topics to this MCAP file (rosbag2 layout); empty: off")),
@@ -286,6 +303,8 @@ class DrillTwinNode(Node):
             ("snapshot_period_s", 1.0, D("good-state snapshots for solver-failure recovery", lo=0.0, hi=600.0)),
             ("frame_id", DEFAULT_FRAME_ID, D("header.frame_id of state and stick_slip")),
             ("stats_file", "", D("write the pacing statistics as JSON here at shutdown; empty: off")),
+            ("throttle_solver_stderr", True, D("pass SUNDIALS' stderr lines on at most once a second (all are "
+                                               "counted in /diagnostics)")),
         ]
         self._params = {}
         for name, default, desc in specs:
@@ -443,6 +462,13 @@ class DrillTwinNode(Node):
         else:
             pace_msg = f"RTF {win['rtf']:.2f}, load {100 * win['load']:.0f} %, " \
                        f"p99 lateness {1e3 * rec['lateness_p99_s']:.2f} ms"
+        no_output_s = (self.stepper.sim_ns - self.stepper.last_good_sim_ns) * 1e-9 \
+            if self.stepper.consecutive_failures else 0.0
+        failing = no_output_s >= PERMANENT_FAILURE_S
+        if failing:  # frames keep coming but none has outputs: the twin is down, whatever the pacing says
+            pace_level = 2
+            pace_msg = (f"no measurements published for {no_output_s:.1f} s: the solver fails every frame "
+                        f"({self.stepper.last_error})")
         pacing = DiagnosticStatus(level=levels[pace_level], name=f"{NODE_NAME}: pacing", message=pace_msg,
                                   hardware_id=NODE_NAME)
         pacing.values = [
@@ -455,17 +481,23 @@ class DrillTwinNode(Node):
             _kv("ticks", summ["ticks"]), _kv("sim_time_s", self.stepper.sim_ns * 1e-9),
             _kv("step_period_s", self.period_s), _kv("real_time", self.real_time),
             _kv("overrun_policy", self.pacer.policy),
+            _kv("outputs_valid", not self.stepper.consecutive_failures), _kv("seconds_without_output", no_output_s),
         ]
         new_failures = self.stepper.failures - self._diag_mark[1]
-        solver = DiagnosticStatus(level=levels[2 if new_failures else 0], name=f"{NODE_NAME}: solver",
-                                  hardware_id=NODE_NAME,
-                                  message=(f"{new_failures} solver failure(s), restored the last good state: "
-                                           f"{self.stepper.last_error}") if new_failures else "ok")
+        solver_msg = (f"{new_failures} solver failure(s), restored the last good state: "
+                      f"{self.stepper.last_error}") if new_failures else "ok"
+        if failing:
+            solver_msg = (f"permanent failure: every frame for {no_output_s:.1f} s failed "
+                          f"({self.stepper.consecutive_failures} in a row): {self.stepper.last_error}")
+        solver = DiagnosticStatus(level=levels[2 if (new_failures or failing) else 0], name=f"{NODE_NAME}: solver",
+                                  hardware_id=NODE_NAME, message=solver_msg)
         stats = dict(self.twin.stats)
         solver.values = [_kv(k, v) for k, v in stats.items()] + [
             _kv("failures", self.stepper.failures), _kv("restores", self.stepper.restores),
             _kv("last_error", self.stepper.last_error), _kv("fidelity", self.fidelity),
-            _kv("states", self.twin.model.neq)]
+            _kv("states", self.twin.model.neq), _kv("consecutive_failures", self.stepper.consecutive_failures)]
+        if self._stderr is not None:  # SUNDIALS' own lines, throttled on stderr, counted here
+            solver.values += [_kv(k, v) for k, v in self._stderr.status().items()]
         now_in = self._input_clock_ns() * 1e-9
         gstat = self.guard.status(now_in)
         totals = self.guard.totals()
@@ -478,6 +510,12 @@ class DrillTwinNode(Node):
                          f"({totals['rejected']} rejected, {totals['clamped']} clamped in total)")
         if stale:
             parts.append(f"stale: {', '.join(stale)} ({self.guard.timeout_action})")
+        wrong = self._wrong_type_publishers()
+        if any(wrong.values()):  # DDS never delivers their messages: say so, or they vanish silently
+            in_level = 1
+            parts.append("; ".join(f"{self.subs[ch].topic_name}: {len(ts)} publisher(s) of {', '.join(sorted(set(ts)))} "
+                                   "(expected std_msgs/msg/Float64), their messages are ignored"
+                                   for ch, ts in wrong.items() if ts))
         inputs = DiagnosticStatus(level=levels[in_level], name=f"{NODE_NAME}: inputs", hardware_id=NODE_NAME,
                                   message="; ".join(parts) if parts else "ok")
         vals = [_kv(k, v) for k, v in totals.items()]
@@ -487,6 +525,7 @@ class DrillTwinNode(Node):
                      _kv(f"{ch}.clamped", s["clamped"]), _kv(f"{ch}.timeouts", s["timeouts"]),
                      _kv(f"{ch}.last_rejected", s["last_rejected"])]
             vals += [_kv(f"{ch}.rejected_{r}", n) for r, n in s["rejected"].items()]
+        vals += [_kv(f"{ch}.wrong_type_publishers", len(ts)) for ch, ts in wrong.items()]
         vals.append(_kv("timeout_action", self.guard.timeout_action))
         vals.append(_kv("setpoint_timeout_s", self.guard.timeout_s))
         inputs.values = vals
@@ -495,6 +534,17 @@ class DrillTwinNode(Node):
         arr.status = [pacing, solver, inputs]
         self._diag_mark = (self.guard.events, self.stepper.failures)
         return arr
+
+    def _wrong_type_publishers(self) -> dict:
+        """{channel: [type, ...]} of the publishers on each command topic whose type is not Float64."""
+        out = {}
+        for ch, sub in self.subs.items():
+            try:
+                infos = self.get_publishers_info_by_topic(sub.topic_name)
+            except Exception:  # noqa: BLE001 - graph queries are best effort
+                infos = []
+            out[ch] = [i.topic_type for i in infos if i.topic_type.replace("/msg/", "/") != "std_msgs/Float64"]
+        return out
 
     def _publish_diagnostics(self, stamp_ns: int) -> None:
         self._last_diag_wall = time.monotonic()
@@ -528,6 +578,9 @@ class DrillTwinNode(Node):
     def close(self) -> None:
         """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
         self._workers.shutdown(wait=True, cancel_futures=True)
+        if self._stderr is not None:
+            self._stderr.stop()
+            self._stderr = None
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()

@@ -67,7 +67,7 @@ class Twin:
         model.ytyp = np.maximum(atol_v / rtol, 1e-8)
         self.solver = BDFIntegrator(
             model.rhs, y0, 0.0, lband=model.lband, uband=model.uband,
-            jac=model.jac if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
+            band_jac=model.jac_band if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
             max_step=max_step_s, max_order=max_order, exact_frames=exact_frames,
         )
         ind = model.indicator_periods()
