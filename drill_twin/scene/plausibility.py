@@ -16,6 +16,7 @@ from typing import Callable
 from drill_twin.errors import ConfigError, InputError
 
 STEEL_DENSITY = 7850.0
+SHORT_PART_M = 0.5  # a string part this short may carry a modelling G (a rigid disc made compliant, a coupling)
 INCH = 0.0254
 
 # Accepted [min, max] of each commanded setpoint (SI but rpm): shared by the node's input guard defaults,
@@ -157,9 +158,12 @@ def _small_hole(scene):
 
 def _too_soft(scene):
     for i, c in enumerate(scene.string):
-        for key, v in (("youngs_modulus", c.youngs_modulus_pa), ("shear_modulus", c.shear_modulus_pa)):
-            if v < 1.0e9:
-                yield (f"string[{i}].{key}", f"{v:g} Pa is softer than any solid a string is made of (1 GPa)")
+        if c.youngs_modulus_pa < 1.0e9:
+            yield (f"string[{i}].youngs_modulus", f"{c.youngs_modulus_pa:g} Pa is softer than any solid a string is "
+                   "made of (1 GPa)")
+        elif c.shear_modulus_pa < 1.0e9 and c.length_m >= SHORT_PART_M:
+            yield (f"string[{i}].shear_modulus", f"{c.shear_modulus_pa:g} Pa is softer than any solid a string is "
+                   f"made of (1 GPa; only parts shorter than {SHORT_PART_M:g} m may stand for a compliant joint)")
 
 
 def _moduli(scene):
@@ -198,7 +202,8 @@ RULES = (
          "with no damping the dynamic twin's oscillations grow without bound (bit speeds of 5e5 rpm)"),
     Rule("inclination_drilled_range", "error", _max_inclination, "no well is drilled beyond about 120 deg"),
     Rule("hole_too_small", "error", _small_hole, "no drilled hole is smaller than 2 in"),
-    Rule("material_too_soft", "error", _too_soft, "a string softer than 1 GPa (E or G) cannot carry its weight"),
+    Rule("material_too_soft", "error", _too_soft,
+         "a string softer than 1 GPa cannot carry its weight (a short part's G may model a compliant joint)"),
     Rule("heavy_mud", "warning", _mud_heavy, "the heaviest drilling muds are about 2.3-2.5 sg"),
     Rule("light_fluid", "warning", _mud_zero, "a fluid lighter than air is a typo (e.g. a unit dropped)"),
     Rule("high_inclination", "warning", _inclination_high, "inclinations above 100 deg are rarely drilled"),
