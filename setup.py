@@ -12,6 +12,7 @@ setup(
     license="Apache-2.0",
     python_requires=">=3.11",
     packages=find_packages(include=["drill_twin", "drill_twin.*"]),
+    package_data={"drill_twin.live": ["web/*.*", "web/vendor/*"]},   # the driller's page, uPlot inside
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
@@ -34,9 +35,11 @@ setup(
         "mcap-ros2-support>=0.6.0",
         "rosbags>=0.11.9",
         "cyclonedds>=11.0.1",
+        "foxglove-sdk>=0.30.3",
     ],
     extras_require={
-        "test": ["pytest>=9.2", "torque-drag==0.1.1", "well-profile==0.8.1", "exudyn>=1.13.6"],
+        "test": ["pytest>=9.2", "torque-drag==0.1.1", "well-profile==0.8.1", "exudyn>=1.13.6",
+                 "websockets>=17.4", "selenium>=4.51.0"],
         "bench": ["exudyn>=1.13.6", "torque-drag==0.1.1", "well-profile==0.8.1"],
     },
     entry_points={

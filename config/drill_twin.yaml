@@ -32,4 +32,9 @@
     snapshot_period_s: 1.0         # good-state snapshots for solver-failure recovery
     frame_id: rig
     stats_file: ""                 # pacing statistics as JSON at shutdown; empty: off
+    live:                          # live view (drill_twin.live): Foxglove WebSocket of every topic
+      enabled: false
+      port: 8765                   # 0: any free port
+      host: 127.0.0.1              # this machine only; 0.0.0.0: every interface
+      dashboard_port: 0            # HTTP port of the driller's page; 0: no page
     use_sim_time: false            # true with real_time true: step in lockstep with an external /clock

@@ -390,10 +390,13 @@ def _resolve_window(opts: ReplayOptions, drive: dict, refs: dict) -> tuple[float
 
 def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: ReplayOptions | None = None,
            *, record: str | Path | None = None, progress: bool = False,
-           callback: Callable[[float, dict], None] | None = None, prepared: tuple | None = None) -> ReplayResult:
+           callback: Callable[[float, dict], None] | None = None, prepared: tuple | None = None,
+           observer=None) -> ReplayResult:
     """Drive the twin with the bag's setpoints over the window and compare it with the bag's measurements.
 
-    `prepared`: (reader, drive, refs) from `prepare` (calibration replays one bag many times)."""
+    `prepared`: (reader, drive, refs) from `prepare` (calibration replays one bag many times).
+    `observer`: an object with setpoints(t_s, sp) and frame(t_s, outputs, twin), called every frame
+    (the live view, live.run.LiveRun)."""
     from drill_twin.twin import Twin
 
     opts = opts or ReplayOptions()
@@ -453,6 +456,8 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
                     last[name] = v
             if rec is not None and sp:
                 rec.write_setpoints(t_k, sp)
+            if observer is not None and sp:
+                observer.setpoints(t_k, sp)
             out = twin.advance(dt, sp or None)
             ts[k] = t_start + (k + 1) * dt
             if k == 0:
@@ -463,6 +468,8 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
                 rec.write_state(ts[k], out, twin)
             if callback is not None:
                 callback(ts[k], out)
+            if observer is not None:
+                observer.frame(ts[k], out, twin)
             if bar is not None:
                 bar.update(1)
             if opts.speed:

@@ -97,13 +97,17 @@ def register(subparsers) -> None:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("bag", metavar="BAG", help="MCAP bag file (or a rosbag2 folder with one)")
     p.add_argument("--window", metavar="T0:T1", help="seconds from the bag start (default: all)")
-    p.add_argument("--speed", default="max", metavar="max|FACTOR",
-                   help="max: as fast as possible; 1.0: real time (2.0: twice real time)")
+    p.add_argument("--speed", default=None, metavar="max|FACTOR",
+                   help="max: as fast as possible (the default without --live); 1.0: real time (the default "
+                        "with --live; 2.0: twice real time)")
     p.add_argument("--json", action="store_true", help="print the result (metrics.<output>) as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="overlay plot of measured and twin outputs")
     p.add_argument("--record", metavar="OUT.mcap", help="record the replayed twin (commands, state) to a bag (overwritten if it exists)")
     p.add_argument("--progress", action="store_true", help="progress bar on stderr")
     add_drive_options(p)
+    from drill_twin.live.run import add_live_options
+
+    add_live_options(p, speed=False)
     p.set_defaults(func=run)
 
 
@@ -126,8 +130,24 @@ def run(args) -> int:
 
     from drill_twin.bag.replay import _clean, plot_replay, replay
 
+    if args.speed is None:
+        args.speed = "1" if args.live else "max"
     opts = options_from_args(args, parse_window(args.window))
-    res = replay(args.bag, args.scene, opts, record=args.record, progress=args.progress)
+    viewer = prepared = None
+    if args.live:   # the twin's topics and the bag's measured ones, paced by --speed (1x unless given)
+        from drill_twin.bag.replay import prepare
+        from drill_twin.live.run import LiveRun, options_from_args as live_options
+
+        live = live_options(args)
+        prepared = prepare(args.bag, args.scene, opts)
+        viewer = LiveRun(live, opts.frame_s or 0.01, opts.speed, sleep=False, references=prepared[2],
+                         log=lambda text: print(text, file=sys.stderr, flush=True))
+    try:
+        res = replay(args.bag, args.scene, opts, record=args.record, progress=args.progress, prepared=prepared,
+                     observer=viewer)
+    finally:
+        if viewer is not None:
+            viewer.close()
     if args.plot:
         plot_replay(res, args.plot)
     if args.json:

@@ -35,6 +35,9 @@ def register(subparsers) -> None:
                         "file is overwritten)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from drill_twin.live.run import add_live_options
+
+    add_live_options(p)
     p.set_defaults(func=run)
 
 
@@ -102,9 +105,10 @@ def plot(rec: dict, path: str, title: str) -> None:
 
 
 def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = None, progress: bool = True,
-             record: str | None = None):
+             record: str | None = None, live=None, live_speed: float | None = 1.0):
     """Run the twin; returns (record dict of arrays, summary dict). `record`: MCAP bag to write the run to
-    (bag.replay.TwinBagWriter, the node's topics and messages)."""
+    (bag.replay.TwinBagWriter, the node's topics and messages). `live`: live.LiveOptions to serve the run
+    on a Foxglove WebSocket, paced at `live_speed` x real time (None: as fast as possible)."""
     from drill_twin.models.axial_torsional import OUTPUT_NAMES
     from drill_twin.scene import load_scene
     from drill_twin.twin import Twin
@@ -127,6 +131,11 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         from drill_twin.bag.replay import TwinBagWriter, initial_commands
 
         writer = TwinBagWriter(record, scene_name=scene.name, custom={"drill_twin.simulate": str(scene_path)})
+    viewer = None
+    if live is not None:
+        from drill_twin.live.run import LiveRun
+
+        viewer = LiveRun(live, frame, live_speed, log=lambda text: print(text, file=sys.stderr, flush=True))
     k_sched = 0
     wall0 = time.perf_counter()
     try:
@@ -137,7 +146,11 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
                 k_sched += 1
             if writer is not None:  # the initial setpoints as commands at t = 0, so the bag drives a replay
                 writer.write_setpoints(twin.t, {**initial_commands(twin, scene), **sp} if i == 0 else sp)
+            if viewer is not None:
+                viewer.setpoints(twin.t, {**twin.setpoints(), **sp} if i == 0 else sp)
             out = twin.advance(frame, sp or None)
+            if viewer is not None:
+                viewer.frame(out["t_s"], out, twin)
             if i == 0:
                 wall_first = time.perf_counter() - wall0  # includes numba's one-off kernel compile or cache load
             for name in rec:
@@ -149,6 +162,8 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
     finally:
         if writer is not None:
             writer.close()
+        if viewer is not None:
+            viewer.close()
     wall = time.perf_counter() - wall0
     if bar is not None:
         bar.close()
@@ -174,8 +189,11 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
 
 
 def run(args) -> int:
+    from drill_twin.live.run import options_from_args, parse_speed
+
+    live = options_from_args(args) if args.live else None
     rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress,
-                            record=args.record)
+                            record=args.record, live=live, live_speed=parse_speed(args.live_speed))
     if args.out:
         out = Path(args.out)
         if out.suffix == ".npz":

@@ -236,6 +236,10 @@ class DrillTwinNode(Node):
                                                   DATA_QOS)
                      for ch, topic in CMD_TOPICS.items()}
 
+        self.live = None
+        if p["live.enabled"]:
+            self._open_live(p)
+
         self.stick_slip_every = max(1, int(round(p["stick_slip_period_s"] / self.period_s)))
         self.diag_every = max(1, int(round(p["diagnostics_period_s"] / self.period_s)))
         self._next_stick_slip_ns = 0
@@ -310,6 +314,10 @@ class DrillTwinNode(Node):
             ("snapshot_period_s", 1.0, D("good-state snapshots for solver-failure recovery", lo=0.0, hi=600.0)),
             ("frame_id", DEFAULT_FRAME_ID, D("header.frame_id of state and stick_slip")),
             ("stats_file", "", D("write the pacing statistics as JSON here at shutdown; empty: off")),
+            ("live.enabled", False, D("serve every topic on a Foxglove WebSocket (drill_twin.live)")),
+            ("live.port", 8765, D("port of the live view's WebSocket (0: any free port)", ilo=0, ihi=65535)),
+            ("live.host", "127.0.0.1", D("address the live view listens on (0.0.0.0: every interface)")),
+            ("live.dashboard_port", 0, D("HTTP port of the driller's page (0: no page)", ilo=0, ihi=65535)),
         ]
         self._params = {}
         for name, default, desc in specs:
@@ -382,8 +390,14 @@ class DrillTwinNode(Node):
             self._publish_outputs(out, stamp_ns)
             if self.recorder is not None and changes:
                 self._record_inputs(changes, t_frame_ns)
+            if self.live is not None and changes:   # the setpoints as applied, as they are recorded
+                for ch, v in changes.items():
+                    self.live.publish(self.subs[ch].topic_name, Float64(data=float(v)), t_frame_ns)
         if self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=self._time_msg(stamp_ns)))
+            clock = Clock(clock=self._time_msg(stamp_ns))
+            self.pub_clock.publish(clock)
+            if self.live is not None:
+                self.live.publish(self.pub_clock.topic_name, clock, stamp_ns)
         urgent = (self.guard.events, self.stepper.failures) != self._diag_mark and \
             time.monotonic() - self._last_diag_wall >= 0.1
         if stamp_ns >= self._next_diag_ns or urgent:
@@ -401,6 +415,8 @@ class DrillTwinNode(Node):
 
     def _publish(self, pub, msg, stamp_ns: int) -> None:
         pub.publish(msg)
+        if self.live is not None:        # never blocks: a bounded queue, serialized in the viewer's thread
+            self.live.publish(pub.topic_name, msg, stamp_ns)
         if self.recorder is not None:
             self.recorder.write(pub.topic_name, serialize_message(msg), time.time_ns(), stamp_ns)
 
@@ -521,6 +537,25 @@ class DrillTwinNode(Node):
         self._last_diag_wall = time.monotonic()
         self._publish(self.pub_diag, self.diagnostics(stamp_ns), stamp_ns)
 
+    # -- live view ------------------------------------------------------------------------------------------
+    def _open_live(self, p: dict) -> None:
+        from drill_twin.live import LiveOptions, LiveServer
+
+        topics = {pub.topic_name: typename for pub, typename in self._typed_publishers()}
+        topics.update({sub.topic_name: FLOAT64 for sub in self.subs.values()})
+        if self.pub_clock is not None:
+            topics[self.pub_clock.topic_name] = "rosgraph_msgs/msg/Clock"
+        options = LiveOptions(port=p["live.port"], host=p["live.host"],
+                              dashboard_port=p["live.dashboard_port"] or None, name=NODE_NAME)
+        self.live = LiveServer(topics, options, serializer=lambda msg, _typename: serialize_message(msg))
+        page = f", driller's page {self.live.page_url}" if self.live.page_url else ""
+        self.get_logger().info(f"live view on {self.live.ws_url} (Foxglove WebSocket){page}")
+
+    def _typed_publishers(self):
+        return ((self.pub_hookload, FLOAT64), (self.pub_torque, FLOAT64), (self.pub_bit_rpm, FLOAT64),
+                (self.pub_state, TYPENAMES["state"]), (self.pub_stick_slip, TYPENAMES["stick_slip"]),
+                (self.pub_diag, TYPENAMES["diagnostics"]))
+
     # -- recording ------------------------------------------------------------------------------------------
     def _open_recording(self, path: str) -> None:
         from drill_twin.bag import BagRecorder
@@ -549,6 +584,9 @@ class DrillTwinNode(Node):
     def close(self) -> None:
         """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
         self._workers.shutdown(wait=True, cancel_futures=True)
+        if self.live is not None:
+            live, self.live = self.live, None
+            live.close()
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()
