@@ -88,9 +88,9 @@ class _Handler(SimpleHTTPRequestHandler):
                 req = json.loads(body or b"{}")
                 return self._json(page.replay(str(req.get("bag", "")), str(req.get("scene") or "")))
             except DrillTwinError as exc:
-                return self._json({"error": str(exc)}, HTTPStatus.BAD_REQUEST)
+                return self._json({"error": str(exc)})
             except (ValueError, TypeError) as exc:
-                return self._json({"error": f"bad replay request: {exc}"}, HTTPStatus.BAD_REQUEST)
+                return self._json({"error": f"bad replay request: {exc}"})
         return self._json({"error": f"no endpoint {url.path}"}, HTTPStatus.NOT_FOUND)
 
     def _bag(self, path: str) -> None:
@@ -99,8 +99,8 @@ class _Handler(SimpleHTTPRequestHandler):
         try:
             data = bag_series(path)
         except DrillTwinError as exc:
-            return self._json({"error": str(exc).replace(str(Path(path).parent) + "/", "")},
-                              HTTPStatus.BAD_REQUEST)
+            # 200 with the error: the page shows it (a 4xx would also be a console error in the browser)
+            return self._json({"error": str(exc).replace(str(Path(path).parent) + "/", "")})
         data["id"] = path
         self.server.page.allowed_paths.add(path)
         return self._json(data)

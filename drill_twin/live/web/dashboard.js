@@ -44,13 +44,13 @@ const plots = CHARTS.map((c) => {
   }
   const target = el(c.id);
   const plot = new uPlot({
-    title: `${c.title} (${c.unit})`, width: Math.max(target.clientWidth - 8, 400), height: 170,
+    title: `${c.title} (${c.unit})`, width: Math.max(target.clientWidth - 8, 300), height: 230,
     scales: { x: { time: false } }, series, axes: [{ label: "simulation time (s)" }, { size: 60 }],
     legend: { live: false },
   }, [[], ...series.slice(1).map(() => [])], target);
   return { c, plot };
 });
-window.addEventListener("resize", () => plots.forEach(({ plot }) => plot.setSize({ width: Math.max(plot.root.parentNode.clientWidth - 8, 400), height: 170 })));
+window.addEventListener("resize", () => plots.forEach(({ plot }) => plot.setSize({ width: Math.max(plot.root.parentNode.clientWidth - 8, 300), height: 230 })));
 
 function lowerBound(arr, x) {
   let lo = 0, hi = arr.length;
