@@ -72,7 +72,8 @@ function drawColumns(t, cols, t0, t1) {
       if (plot.series[idx].show !== has) plot.setSeries(idx, { show: has });
     }));
     plot.setData(data, false);
-    plot.setScale("x", { min: t0, max: Math.max(t1, t0 + 1e-3) });
+    const lo = x.length ? Math.max(t0, Math.min(x[0], t1 - 1e-3)) : t0;   // no empty time before the start
+    plot.setScale("x", { min: lo, max: Math.max(t1, lo + 1e-3) });
     if (x.length) {
       const last = {};
       c.fields.forEach(([f]) => { const col = cols[`twin.${f}`]; if (col && col.length) last[f] = col[i1 - 1]; });
