@@ -3,8 +3,9 @@
 Foxglove app, the driller's page (live/web) or any client of the protocol decodes it.
 
 The publishing side never waits for a viewer: `publish()` only puts (topic, message, stamp) into a
-bounded queue (a full queue drops the message and counts it); one worker thread serializes and hands the
-bytes to the SDK, whose per-client queues (message_backlog_size) drop the oldest message for a client
+bounded queue (a full queue drops the message and counts it; a topic no viewer subscribes to costs
+nothing); one worker thread serializes (live.cdr's fast encoder for flat types) and hands the bytes to
+the SDK, whose per-client queues (message_backlog_size) drop the oldest message for a client
 that cannot keep up. A stalled or slow viewer therefore loses messages, never the twin its real time.
 """
 from __future__ import annotations
@@ -61,6 +62,9 @@ class LiveServer:
         for topic, typename in topics.items():
             self._add(topic, typename, Channel, Schema, msgdef, normalize)
         self._serialize = serializer or (lambda msg, typename: _cdr_of_dict(typename)(msg))
+        from drill_twin.live.cdr import encoder
+
+        self._fast = {topic: encoder(typename) for topic, typename in self._types.items()}
         try:
             self._server = foxglove.start_server(name=options.name, host=options.host, port=int(options.port),
                                                  context=self._context, message_backlog_size=CLIENT_BACKLOG)
@@ -104,9 +108,13 @@ class LiveServer:
         return None if self.page is None else self.page.url
 
     def publish(self, topic: str, msg: Any, stamp_ns: int) -> None:
-        """Queue one message (never blocks; a full queue drops it). Unknown topics are an error."""
-        if topic not in self._channels:
+        """Queue one message (never blocks; a full queue drops it); nothing to do while no viewer is
+        subscribed to the topic. Unknown topics are an error."""
+        channel = self._channels.get(topic)
+        if channel is None:
             raise KeyError(f"live view: topic {topic} was not declared")
+        if not channel.has_sinks():
+            return
         try:
             self._queue.put_nowait((topic, msg, int(stamp_ns)))
         except queue.Full:
@@ -124,7 +132,16 @@ class LiveServer:
                 return
             topic, msg, stamp_ns = item
             try:
-                data = msg if isinstance(msg, (bytes, bytearray)) else self._serialize(msg, self._types[topic])
+                fast = self._fast[topic]
+                if isinstance(msg, (bytes, bytearray)):
+                    data = msg
+                elif fast is not None:
+                    try:
+                        data = fast(msg)
+                    except (KeyError, AttributeError):   # a dict that leaves fields to their defaults
+                        data = self._serialize(msg, self._types[topic])
+                else:
+                    data = self._serialize(msg, self._types[topic])
                 self._channels[topic].log(bytes(data), log_time=stamp_ns)
                 self.sent += 1
             except Exception:  # noqa: BLE001 - a message that does not serialize must not stop the viewer

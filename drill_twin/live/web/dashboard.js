@@ -177,7 +177,7 @@ function drawLive() {
   drawsInSecond++;
   dtLive.draws++;
   dtLive.drawLog.push({ wall: Date.now(), t: t1, motor_voltage: live.sp.motor_voltage ?? null,
-                        bit_rpm: dtLive.lastDrawn.bit_rpm ?? null });
+                        hook_velocity: live.sp.hook_velocity ?? null, bit_rpm: dtLive.lastDrawn.bit_rpm ?? null });
   if (dtLive.drawLog.length > 5000) dtLive.drawLog.splice(0, 1000);
 }
 setInterval(drawLive, 40);
