@@ -46,6 +46,49 @@ def add_arguments(parser) -> None:
     parser.add_argument("--setpoint-every", type=float, default=0.25, metavar="S",
                         help="period of the hook-velocity steps (default 0.25)")
     parser.add_argument("--warmup", type=float, default=3.0, metavar="S", help="seconds before the first step (default 3)")
+    parser.add_argument("--viewer", choices=("page", "client"), default="page",
+                        help="page: the driller's page in headless chromium on this machine (default); client: a "
+                             "plain Foxglove-protocol client subscribed to every topic (no browser competing for "
+                             "the CPU; no latency then)")
+
+
+class _ProtocolViewer:
+    """A viewer that subscribes to every channel of the Foxglove WebSocket and reads all it gets."""
+
+    def __init__(self, url: str):
+        import threading
+
+        from websockets.sync.client import connect
+
+        self._cm = connect(url, subprotocols=["foxglove.sdk.v1"], max_size=None)
+        self.ws = self._cm.__enter__()
+        self.messages = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        subscribed = 0
+        while not self._stop.is_set():
+            try:
+                frame = self.ws.recv(timeout=0.2)
+            except TimeoutError:
+                continue
+            except Exception:  # noqa: BLE001 - the server went away
+                return
+            if isinstance(frame, str):
+                msg = json.loads(frame)
+                if msg.get("op") == "advertise":
+                    subs = [{"id": subscribed + i + 1, "channelId": ch["id"]} for i, ch in enumerate(msg["channels"])]
+                    subscribed += len(subs)
+                    self.ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+            else:
+                self.messages += 1
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2)
+        self._cm.__exit__(None, None, None)
 
 
 def _free_port() -> int:
@@ -71,7 +114,8 @@ def _driver(profile: str):
     return webdriver.Chrome(service=Service(driver), options=o)
 
 
-def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, out: Path, live: bool) -> dict:
+def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, out: Path, live: bool,
+             viewer: str = "page") -> dict:
     from drill_twin.ros import rclpy_compat as rclpy
     from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState
     from drill_twin.ros.rclpy_compat.msgs.std_msgs import Float64
@@ -96,7 +140,7 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
     with open(log_path, "w") as log:
         proc = subprocess.Popen(cmd, env=env, cwd=str(REPO_ROOT), stdout=log, stderr=subprocess.STDOUT)
     rclpy.init(args=["bench_live"])
-    driver = None
+    driver = client = None
     profile = tempfile.mkdtemp(prefix="chromium-profile-")
     sent, draw_log = [], []
     try:
@@ -112,7 +156,9 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
             if proc.poll() is not None:
                 raise InputError(f"the node exited at start (rc {proc.returncode}); see {log_path}")
         v0 = got[-1] if got else 0.0
-        if live:
+        if live and viewer == "client":
+            client = _ProtocolViewer(f"ws://127.0.0.1:{ws_port}")
+        elif live:
             driver = _driver(profile)
             driver.get(f"http://127.0.0.1:{page_port}/")
             t_end = time.monotonic() + 30
@@ -138,6 +184,8 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
     finally:
         if driver is not None:
             driver.quit()
+        if client is not None:
+            client.close()
         shutil.rmtree(profile, ignore_errors=True)
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)
@@ -154,7 +202,9 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
         raise InputError(f"the node failed (rc {proc.returncode}); see {log_path}")
     stats = json.loads(stats_path.read_text())
     r = {"pacing": stats["pacing"], "steps": len(sent)}
-    if live:
+    if client is not None:
+        r["viewer_messages"] = client.messages
+    if driver is not None:
         walls = np.array([e["wall"] for e in draw_log]) / 1e3
         hv = [e["hook_velocity"] for e in draw_log]
         latency = []
@@ -169,51 +219,62 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
     return r
 
 
-def measure(scene: str, duration_s: float, warmup_s: float, every_s: float, out: Path) -> dict:
+def measure(scene: str, duration_s: float, warmup_s: float, every_s: float, out: Path, viewer: str = "page") -> dict:
     from drill_twin.ros.node import resolve_scene_path
     from drill_twin.scene import load_scene
 
     path = resolve_scene_path(scene)
     load_scene(path)                       # a bad scene fails here with a one-line error
     plain = run_node(path, duration_s, warmup_s, every_s, out, live=False)
-    live = run_node(path, duration_s, warmup_s, every_s, out, live=True)
-    lat = np.array(live["latency_s"])
+    live = run_node(path, duration_s, warmup_s, every_s, out, live=True, viewer=viewer)
+    lat = np.array(live.get("latency_s", []))
     fin = lat[np.isfinite(lat)]
     pct = {f"p{q}": float(np.percentile(fin, q)) if fin.size else float("nan") for q in (50, 90, 99)}
     load_plain, load_live = plain["pacing"]["load_after_warmup"], live["pacing"]["load_after_warmup"]
     r = {
         "scene": str(scene), "duration_s": duration_s, "setpoint_every_s": every_s,
+        "viewer": viewer, "viewer_messages": live.get("viewer_messages"),
         "latency_s": {**pct, "max": float(fin.max()) if fin.size else float("nan"), "n": int(lat.size),
-                      "missed": live["missed_steps"]},
-        "page_hz": live["page_hz"],
+                      "missed": live.get("missed_steps", 0)},
+        "page_hz": live.get("page_hz", float("nan")),
         "load": {"without_viewer": load_plain, "with_viewer": load_live, "ratio": load_live / load_plain},
         "rtf": {"without_viewer": plain["pacing"]["rtf_after_warmup"], "with_viewer": live["pacing"]["rtf_after_warmup"]},
         "lateness_p99_ms": {"without_viewer": 1e3 * plain["pacing"]["lateness_p99_s"],
                             "with_viewer": 1e3 * live["pacing"]["lateness_p99_s"]},
-        "samples": {"latency_s": live["latency_s"]},
+        "samples": {"latency_s": live.get("latency_s", [])},
         "machine": {"cpus": os.cpu_count(), "loadavg": os.getloadavg()},
     }
-    r["goals"] = {"latency_p99_le_250ms": bool(live["missed_steps"] == 0 and pct["p99"] <= GOAL_LATENCY_P99_S),
-                  "page_ge_10hz": bool(r["page_hz"] >= GOAL_PAGE_HZ),
-                  "load_ratio_le_1_5": bool(r["load"]["ratio"] <= GOAL_LOAD_RATIO)}
+    r["goals"] = {"load_ratio_le_1_5": bool(r["load"]["ratio"] <= GOAL_LOAD_RATIO)}
+    if viewer == "page":
+        r["goals"]["latency_p99_le_250ms"] = bool(r["latency_s"]["missed"] == 0 and pct["p99"] <= GOAL_LATENCY_P99_S)
+        r["goals"]["page_ge_10hz"] = bool(r["page_hz"] >= GOAL_PAGE_HZ)
     return r
 
 
 def markdown(r: dict) -> str:
     la, ld, g = r["latency_s"], r["load"], r["goals"]
     ok = lambda b: "met" if b else "NOT met"  # noqa: E731
-    return "\n".join([
-        f"# Live view on {r['scene']} ({r['duration_s']:g} s per run)", "",
-        f"| quantity | value | goal |", "|---|---|---|",
-        f"| viewer latency setpoint -> drawn, p50 / p90 / p99 / max | {1e3 * la['p50']:.0f} / {1e3 * la['p90']:.0f} / "
-        f"{1e3 * la['p99']:.0f} / {1e3 * la['max']:.0f} ms ({la['n']} steps, {la['missed']} never drawn) | "
-        f"p99 <= 250 ms: {ok(g['latency_p99_le_250ms'])} |",
-        f"| page updates | {r['page_hz']:.1f} Hz | >= 10 Hz: {ok(g['page_ge_10hz'])} |",
+    rows = [f"# Live view on {r['scene']} ({r['duration_s']:g} s per run, viewer: {r['viewer']})", "",
+            "| quantity | value | goal |", "|---|---|---|"]
+    if r["viewer"] == "client":
+        rows.append(f"| messages the protocol client read | {r['viewer_messages']} | |")
+    else:
+        rows += page_rows(r, ok)
+    return "\n".join(rows + [
         f"| node load without / with viewer | {100 * ld['without_viewer']:.1f} % / {100 * ld['with_viewer']:.1f} % "
         f"(x {ld['ratio']:.2f}) | <= 1.5 x: {ok(g['load_ratio_le_1_5'])} |",
         f"| node RTF without / with viewer | {r['rtf']['without_viewer']:.4f} / {r['rtf']['with_viewer']:.4f} | 1.00 |",
         f"| node p99 lateness without / with viewer | {r['lateness_p99_ms']['without_viewer']:.2f} / "
         f"{r['lateness_p99_ms']['with_viewer']:.2f} ms | <= 5 ms |", ""])
+
+
+def page_rows(r: dict, ok) -> list[str]:
+    la, g = r["latency_s"], r["goals"]
+    return [
+        f"| viewer latency setpoint -> drawn, p50 / p90 / p99 / max | {1e3 * la['p50']:.0f} / {1e3 * la['p90']:.0f} / "
+        f"{1e3 * la['p99']:.0f} / {1e3 * la['max']:.0f} ms ({la['n']} steps, {la['missed']} never drawn) | "
+        f"p99 <= 250 ms: {ok(g['latency_p99_le_250ms'])} |",
+        f"| page updates | {r['page_hz']:.1f} Hz | >= 10 Hz: {ok(g['page_ge_10hz'])} |"]
 
 
 def plot(r: dict, path: Path) -> None:
@@ -222,9 +283,16 @@ def plot(r: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    lat = np.array(r["samples"]["latency_s"])
+    lat = np.array(r["samples"]["latency_s"], dtype=float)
     lat = lat[np.isfinite(lat)] * 1e3
     fig, ax = plt.subplots(figsize=(7, 3.5))
+    if not lat.size:   # the plain client: the node's load, without and with the viewer
+        ax.bar(["without viewer", "with viewer"], [100 * r["load"]["without_viewer"], 100 * r["load"]["with_viewer"]])
+        ax.set_ylabel("node load after warm-up (%)")
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return
     ax.hist(lat, bins=30, color="#1f6fd1")
     ax.axvline(GOAL_LATENCY_P99_S * 1e3, color="#d62b2b", ls="--", label="goal p99 250 ms")
     ax.axvline(r["latency_s"]["p99"] * 1e3, color="k", label=f"p99 {r['latency_s']['p99'] * 1e3:.0f} ms")
@@ -238,6 +306,6 @@ def plot(r: dict, path: Path) -> None:
 
 def run(args) -> int:
     out = output_folder(args.out)
-    r = measure(args.scene, args.duration, args.warmup, args.setpoint_every, out)
+    r = measure(args.scene, args.duration, args.warmup, args.setpoint_every, out, viewer=args.viewer)
     write_report(out, NAME, r, markdown, plot)
     return 0
