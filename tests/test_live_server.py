@@ -101,3 +101,24 @@ def test_simulate_live_on_a_busy_port_prints_one_line_and_exits_2():
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "Address already in use" in lines[0] and str(port) in lines[0], r.stderr
+
+
+def test_a_topic_added_later_is_advertised_and_served():
+    from drill_twin.live.topics import typename_of
+    from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import StickSlip
+
+    msg = StickSlip()
+    msg.severity, msg.state_name = 0.7, "severe"
+    with LiveServer({"/drill_twin/state": NODE_TOPICS["/drill_twin/state"]}, LiveOptions(port=0)) as srv:
+        client = FoxClient(srv.ws_url)
+        srv.add_topic("/drill_twin/later", typename_of(msg))
+        deadline = time.monotonic() + 5
+        while "/drill_twin/later" not in client.by_topic() and time.monotonic() < deadline:
+            client.receive(0.2)
+        assert client.by_topic()["/drill_twin/later"]["schemaName"] == "drill_twin_msgs/msg/StickSlip"
+        client.subscribe({"/drill_twin/later"})
+        time.sleep(0.3)
+        srv.publish("/drill_twin/later", msg, 5)
+        got = client.receive(2.0)
+        client.close()
+    assert [(t, m.severity, m.state_name) for _, t, m, _ in got] == [(5, 0.7, "severe")]

@@ -89,6 +89,17 @@ class LiveServer:
                 self._close_ws()
                 raise
 
+    def add_topic(self, topic: str, typename: str) -> None:
+        """Serve one more topic (advertised to the viewers already connected)."""
+        from foxglove import Channel, Schema
+
+        from drill_twin.interfaces import msgdef, normalize
+        from drill_twin.live.cdr import encoder
+
+        if topic not in self._channels:
+            self._add(topic, typename, Channel, Schema, msgdef, normalize)
+            self._fast[topic] = encoder(self._types[topic])
+
     def _add(self, topic, typename, Channel, Schema, msgdef, normalize) -> None:
         name = normalize(typename)
         schema = Schema(name=name, encoding="ros2msg", data=msgdef(name).encode())
@@ -98,6 +109,11 @@ class LiveServer:
     @property
     def topics(self) -> dict[str, str]:
         return dict(self._types)
+
+    @property
+    def topics_set(self):
+        """The served topic names (a live view of the keys, no copy)."""
+        return self._types.keys()
 
     @property
     def ws_url(self) -> str:

@@ -31,6 +31,16 @@ SETPOINT_TOPICS = {"hook_velocity_m_s": T.CMD_HOOK_VELOCITY_TOPIC, "motor_voltag
 SCALARS = {T.HOOKLOAD_TOPIC: "hookload", T.SURFACE_TORQUE_TOPIC: "surface_torque", T.BIT_RPM_TOPIC: "bit_rpm"}
 
 
+def typename_of(msg) -> str:
+    """'pkg/msg/Name' of an rclpy message (module pkg.msg._name) or of one of our DDS layer's messages
+    (module ...msgs.pkg); InputError when the type is not in the shared typestore."""
+    from drill_twin.interfaces import normalize
+
+    parts = type(msg).__module__.split(".")
+    pkg = parts[parts.index("msg") - 1] if "msg" in parts else parts[-1]
+    return normalize(f"{pkg}/msg/{type(msg).__name__}")
+
+
 def twin_topics(measured: Mapping[str, str] | None = None) -> dict[str, str]:
     """Topics of `simulate --live` / `replay --live`: the node's (surface_rpm command included) plus
     the measured quantities of a replay ({output name: topic})."""

@@ -392,12 +392,12 @@ class DrillTwinNode(Node):
                 self._record_inputs(changes, t_frame_ns)
             if self.live is not None and changes:   # the setpoints as applied, as they are recorded
                 for ch, v in changes.items():
-                    self.live.publish(self.subs[ch].topic_name, Float64(data=float(v)), t_frame_ns)
+                    self._live_publish(self.subs[ch].topic_name, Float64(data=float(v)), t_frame_ns)
         if self.pub_clock is not None:
             clock = Clock(clock=self._time_msg(stamp_ns))
             self.pub_clock.publish(clock)
             if self.live is not None:
-                self.live.publish(self.pub_clock.topic_name, clock, stamp_ns)
+                self._live_publish(self.pub_clock.topic_name, clock, stamp_ns)
         urgent = (self.guard.events, self.stepper.failures) != self._diag_mark and \
             time.monotonic() - self._last_diag_wall >= 0.1
         if stamp_ns >= self._next_diag_ns or urgent:
@@ -416,7 +416,7 @@ class DrillTwinNode(Node):
     def _publish(self, pub, msg, stamp_ns: int) -> None:
         pub.publish(msg)
         if self.live is not None:        # never blocks: a bounded queue, serialized in the viewer's thread
-            self.live.publish(pub.topic_name, msg, stamp_ns)
+            self._live_publish(pub.topic_name, msg, stamp_ns)
         if self.recorder is not None:
             self.recorder.write(pub.topic_name, serialize_message(msg), time.time_ns(), stamp_ns)
 
@@ -548,8 +548,22 @@ class DrillTwinNode(Node):
         options = LiveOptions(port=p["live.port"], host=p["live.host"],
                               dashboard_port=p["live.dashboard_port"] or None, name=NODE_NAME)
         self.live = LiveServer(topics, options, serializer=lambda msg, _typename: serialize_message(msg))
+        self._live_topics = set(topics)
         page = f", driller's page {self.live.page_url}" if self.live.page_url else ""
         self.get_logger().info(f"live view on {self.live.ws_url} (Foxglove WebSocket){page}")
+
+    def _live_publish(self, topic: str, msg, stamp_ns: int) -> None:
+        if topic not in self._live_topics:     # a publisher added later (e.g. an advisory topic)
+            self._live_topics.add(topic)
+            from drill_twin.live.topics import typename_of
+
+            try:
+                self.live.add_topic(topic, typename_of(msg))
+            except DrillTwinError as exc:
+                self.get_logger().warning(f"live view: not serving {topic}: {exc}")
+                return
+        if topic in self.live.topics_set:
+            self.live.publish(topic, msg, stamp_ns)
 
     def _typed_publishers(self):
         return ((self.pub_hookload, FLOAT64), (self.pub_torque, FLOAT64), (self.pub_bit_rpm, FLOAT64),
