@@ -10,6 +10,8 @@ layer over Cyclone DDS. Topics, relative to the node (so `/drill_twin/...` by de
   publish    hookload (N), surface_torque (N m), bit_rpm (rev/min) as Float64; state (DrillState, header
              stamped with simulation time), stick_slip (StickSlip), /diagnostics (DiagnosticArray),
              /clock when real_time is false
+  live view  with live.enabled every topic is also served on a Foxglove WebSocket (drill_twin.live, port
+             live.port), and the driller's page over HTTP on live.dashboard_port; the loop never waits on it
 
 The loop sleeps to fixed deadlines (drill_twin.ros.pacing) while spinning the executor, so setpoints that
 arrive before a deadline go into that frame: setpoint-to-output latency is at most one period plus the
