@@ -72,7 +72,7 @@ def recorded(tmp_path_factory):
 
 def test_simulate_live_serves_the_node_topics_paced_faster_than_real_time(recorded):
     bag, chans, got, err = recorded
-    assert f"live view: ws://127.0.0.1:" in err
+    assert "live view: ws://127.0.0.1:" in err
     from drill_twin.live.topics import NODE_TOPICS
 
     assert {t: c["schemaName"] for t, c in chans.items() if t in NODE_TOPICS} == NODE_TOPICS

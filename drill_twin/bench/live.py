@@ -252,7 +252,7 @@ def measure(scene: str, duration_s: float, warmup_s: float, every_s: float, out:
 
 
 def markdown(r: dict) -> str:
-    la, ld, g = r["latency_s"], r["load"], r["goals"]
+    ld, g = r["load"], r["goals"]
     ok = lambda b: "met" if b else "NOT met"  # noqa: E731
     rows = [f"# Live view on {r['scene']} ({r['duration_s']:g} s per run, viewer: {r['viewer']})", "",
             "| quantity | value | goal |", "|---|---|---|"]
