@@ -63,3 +63,17 @@ def test_a_file_that_is_not_mcap_gives_the_readers_error(page, tmp_path):
         BagReader(bad)
     status, body = get(page.url + "api/bag", data=bad.read_bytes(), headers={"X-Filename": bad.name})
     assert json.loads(body) == {"error": str(exc.value).replace(f"{tmp_path}/", "")}
+
+
+def test_an_imported_csv_bag_comes_back_with_its_measured_topics(page, tmp_path):
+    from drill_twin.cli.main import main
+
+    csv = tmp_path / "rig.csv"
+    csv.write_text("time_s,bit_rpm,WOB (kN)\n" + "".join(f"{0.1 * i:.1f},{60 + i},{100 + 0.5 * i}\n" for i in range(50)))
+    bag = tmp_path / "rig.mcap"
+    assert main(["import", str(csv), "--out", str(bag)]) == 0
+    data = json.loads(get(page.url + "api/bag", data=bag.read_bytes(), headers={"X-Filename": bag.name})[1])
+    s = data["series"]
+    assert s["/drill_twin/measured/bit_rpm"]["v"] == [60.0 + i for i in range(50)]
+    assert s["/drill_twin/measured/wob"]["v"] == pytest.approx([1e3 * (100 + 0.5 * i) for i in range(50)])
+    assert s["/drill_twin/measured/wob"]["t"] == pytest.approx([0.1 * i for i in range(50)])

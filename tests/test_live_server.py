@@ -122,3 +122,26 @@ def test_a_topic_added_later_is_advertised_and_served():
         got = client.receive(2.0)
         client.close()
     assert [(t, m.severity, m.state_name) for _, t, m, _ in got] == [(5, 0.7, "severe")]
+
+
+def test_the_node_on_a_busy_live_port_prints_one_line_and_returns_2(monkeypatch, capsys):
+    import os
+    import random
+
+    from drill_twin.ros import node as node_mod
+    from drill_twin.ros import rclpy_compat as rclpy
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.Random(os.getpid() ^ time.time_ns()).choice(range(1, 100))))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    scene = Path(__file__).parent / "ros_procs" / "short_scene.yaml"
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        try:
+            rc = node_mod.main(["test", "--ros-args", "-p", f"scene_file:={scene}", "-p", "live.enabled:=true",
+                                "-p", f"live.port:={port}"])
+        finally:
+            rclpy.try_shutdown()
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith("drill_twin_node: error:") and str(port) in err and "\n" not in err, err
