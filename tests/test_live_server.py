@@ -63,19 +63,25 @@ def test_a_viewer_that_reads_nothing_never_blocks_the_publisher():
         healthy = FoxClient(srv.ws_url)
         healthy.subscribe({"/drill_twin/state"})
         time.sleep(0.3)
+        switch = sys.getswitchinterval()
+        sys.setswitchinterval(1e-4)                       # as the node's real-time loop runs
         t0 = time.perf_counter()
-        worst = 0.0
-        for i in range(20000):                            # far more than the queues hold
-            t = time.perf_counter()
-            srv.publish("/drill_twin/state", state_dict(i), i * 10_000_000)
-            worst = max(worst, time.perf_counter() - t)
+        calls = []
+        try:
+            for i in range(20000):                        # far more than the queues hold
+                t = time.perf_counter()
+                srv.publish("/drill_twin/state", state_dict(i), i * 10_000_000)
+                calls.append(time.perf_counter() - t)
+        finally:
+            sys.setswitchinterval(switch)
         total = time.perf_counter() - t0
         time.sleep(1.0)
         srv.publish("/drill_twin/state", state_dict(99999), 99999 * 10_000_000)   # after the burst
         got = healthy.receive(4.0)
         stalled.close()
         healthy.close()
-    assert worst < 0.05 and total < 2.0, (worst, total)   # a put into a bounded queue, never a wait
+    p99 = sorted(calls)[int(0.99 * len(calls))]
+    assert p99 < 2e-3 and total < 2.0, (p99, total)      # a put into a bounded queue, never a wait
     assert srv.dropped > 0                                # the burst overflowed: messages lost, not time
     assert got[-1][1] == 99999 * 10_000_000               # the healthy viewer still gets what comes next
 

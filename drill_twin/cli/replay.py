@@ -138,7 +138,7 @@ def run(args) -> int:
         from drill_twin.bag.replay import prepare
         from drill_twin.live.run import LiveRun, options_from_args as live_options
 
-        live = live_options(args)
+        live = live_options(args, scene=args.scene)
         prepared = prepare(args.bag, args.scene, opts)
         viewer = LiveRun(live, opts.frame_s or 0.01, opts.speed, sleep=False, references=prepared[2],
                          log=lambda text: print(text, file=sys.stderr, flush=True))

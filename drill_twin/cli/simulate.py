@@ -191,7 +191,7 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
 def run(args) -> int:
     from drill_twin.live.run import options_from_args, parse_speed
 
-    live = options_from_args(args) if args.live else None
+    live = options_from_args(args, scene=args.scene) if args.live else None
     rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress,
                             record=args.record, live=live, live_speed=parse_speed(args.live_speed))
     if args.out:

@@ -42,12 +42,12 @@ def parse_speed(text: str) -> float | None:
     return v
 
 
-def options_from_args(args) -> LiveOptions:
+def options_from_args(args, scene: str | None = None) -> LiveOptions:
     for name in ("live_port", "dashboard_port"):
         v = getattr(args, name, None)
         if v is not None and not 0 <= v <= 65535:
             raise InputError(f"--{name.replace('_', '-')} {v}: expected a port 0-65535")
-    return LiveOptions(port=args.live_port, host=args.live_host, dashboard_port=args.dashboard_port)
+    return LiveOptions(port=args.live_port, host=args.live_host, dashboard_port=args.dashboard_port, scene=scene)
 
 
 class LiveRun:

@@ -27,12 +27,13 @@ CLIENT_BACKLOG = 1024    # per-viewer queue inside the SDK; the oldest data mess
 @dataclass(frozen=True)
 class LiveOptions:
     """Where the live view listens: the WebSocket port (0: any free port) and host, and the driller's
-    page (dashboard_port: HTTP port of the page; None: no page)."""
+    page (dashboard_port: HTTP port of the page; None: no page; scene: its default for bag replays)."""
 
     port: int = DEFAULT_PORT
     host: str = DEFAULT_HOST
     dashboard_port: int | None = None
     name: str = "drill_twin"
+    scene: str | None = None     # the page replays opened bags through this scene unless told another
 
 
 def _cdr_of_dict(typename: str) -> Callable[[Any], bytes]:
@@ -84,7 +85,8 @@ class LiveServer:
             from drill_twin.live.page import PageServer
 
             try:
-                self.page = PageServer(port=options.dashboard_port, host=options.host, ws_port=self.port)
+                self.page = PageServer(port=options.dashboard_port, host=options.host, ws_port=self.port,
+                                       scene=options.scene)
             except ConfigError:
                 self._close_ws()
                 raise
