@@ -77,3 +77,12 @@ def test_an_imported_csv_bag_comes_back_with_its_measured_topics(page, tmp_path)
     assert s["/drill_twin/measured/bit_rpm"]["v"] == [60.0 + i for i in range(50)]
     assert s["/drill_twin/measured/wob"]["v"] == pytest.approx([1e3 * (100 + 0.5 * i) for i in range(50)])
     assert s["/drill_twin/measured/wob"]["t"] == pytest.approx([0.1 * i for i in range(50)])
+
+
+def test_the_page_of_the_real_time_node_sends_bags_to_the_dashboard():
+    p = PageServer(port=0, bags=False)
+    try:
+        data = json.loads(get(p.url + "api/bag", data=BAG.read_bytes(), headers={"X-Filename": BAG.name})[1])
+    finally:
+        p.close()
+    assert "drill-twin dashboard" in data["error"]

@@ -79,6 +79,9 @@ class _Handler(SimpleHTTPRequestHandler):
                               HTTPStatus.REQUEST_ENTITY_TOO_LARGE)
         body = self.rfile.read(n)
         page = self.server.page
+        if not page.bags:
+            return self._json({"error": "this page is served by the real-time node: open bags in "
+                                        "`drill-twin dashboard`, which reads and replays them in its own process"})
         if url.path == "/api/bag":
             name = Path(self.headers.get("X-Filename") or "upload.mcap").name
             path = page.store_upload(name, body)
@@ -111,7 +114,8 @@ class PageServer:
     to (on the host the page was loaded from). `preload`: a bag path the page opens at start."""
 
     def __init__(self, port: int = DEFAULT_DASHBOARD_PORT, host: str = "127.0.0.1", ws_port: int = 8765,
-                 ws_url: str | None = None, scene: str | None = None, preload: str | None = None):
+                 ws_url: str | None = None, scene: str | None = None, preload: str | None = None,
+                 bags: bool = True):
         try:
             self._httpd = ThreadingHTTPServer((host, int(port)), _Handler)
         except OSError as exc:
@@ -124,6 +128,7 @@ class PageServer:
         self.ws_url = ws_url
         self.scene = scene
         self.preload = preload
+        self.bags = bags     # False in the real-time node: reading and replaying bags would take its CPU
         self.allowed_paths: set[str] = {preload} if preload else set()
         self._uploads = tempfile.TemporaryDirectory(prefix="drill_twin_page_")
         self._n = 0

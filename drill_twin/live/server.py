@@ -34,6 +34,7 @@ class LiveOptions:
     dashboard_port: int | None = None
     name: str = "drill_twin"
     scene: str | None = None     # the page replays opened bags through this scene unless told another
+    page_bags: bool = True       # the page may open and replay bags (not in the real-time node)
 
 
 def _cdr_of_dict(typename: str) -> Callable[[Any], bytes]:
@@ -86,7 +87,7 @@ class LiveServer:
 
             try:
                 self.page = PageServer(port=options.dashboard_port, host=options.host, ws_port=self.port,
-                                       scene=options.scene)
+                                       scene=options.scene, bags=options.page_bags)
             except ConfigError:
                 self._close_ws()
                 raise

@@ -549,7 +549,7 @@ class DrillTwinNode(Node):
             topics[self.pub_clock.topic_name] = "rosgraph_msgs/msg/Clock"
         options = LiveOptions(port=p["live.port"], host=p["live.host"],
                               dashboard_port=p["live.dashboard_port"] or None, name=NODE_NAME,
-                              scene=str(resolve_scene_path(p["scene_file"])))
+                              scene=str(resolve_scene_path(p["scene_file"])), page_bags=False)
         self.live = LiveServer(topics, options, serializer=lambda msg, _typename: serialize_message(msg))
         self._live_topics = set(topics)
         page = f", driller's page {self.live.page_url}" if self.live.page_url else ""
