@@ -122,10 +122,13 @@ def _resolve_window(opts: ReplayOptions, t_bag0: float, refs: dict) -> tuple[flo
 
 def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: ReplayOptions | None = None,
            *, record: str | Path | None = None, progress: bool = False,
-           callback: Callable[[float, dict], None] | None = None, prepared: tuple | None = None) -> ReplayResult:
+           callback: Callable[[float, dict], None] | None = None, prepared: tuple | None = None,
+           observer=None) -> ReplayResult:
     """Drive the twin with the bag's setpoints over the window and compare it with the bag's measurements.
 
-    `prepared`: (reader, drive, refs) from `prepare` (calibration replays one bag many times)."""
+    `prepared`: (reader, drive, refs) from `prepare` (calibration replays one bag many times).
+    `observer`: an object with setpoints(t_s, sp) and frame(t_s, outputs, twin), called every frame
+    (the live view, live.run.LiveRun)."""
     from drill_twin.twin import Twin
     from drill_twin.twin.frame_driver import run_frames
 
@@ -188,11 +191,19 @@ def replay(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: Repla
             writer.write_state(t_bag, out, twin)
         if callback is not None:
             callback(t_bag, out)
+        if observer is not None:
+            observer.frame(t_bag, out, twin)
+
+    def on_setpoints(t: float, sp: dict) -> None:  # t: twin time from 0; bag time is t_start + t
+        if writer is not None:
+            writer.write_setpoints(t_start + t, sp)
+        if observer is not None:
+            observer.setpoints(t_start + t, sp)
 
     wall0 = time.perf_counter()
     try:
         outs = run_frames(twin, n, schedule, dt=dt, progress="replay" if progress else None, speed=opts.speed,
-                          on_setpoints=(lambda t, sp: writer.write_setpoints(t_start + t, sp)) if writer else None,
+                          on_setpoints=on_setpoints if (writer is not None or observer is not None) else None,
                           on_frame=on_frame)
     finally:
         if writer is not None:

@@ -19,6 +19,7 @@ BENCHES: dict[str, str] = {
     "bdf-order": "drill_twin.bench.bdf_order",
     "jacobian": "drill_twin.bench.jacobian",
     "soak": "drill_twin.bench.soak",
+    "live": "drill_twin.bench.live",
 }
 
 

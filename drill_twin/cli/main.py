@@ -20,6 +20,7 @@ SUBCOMMAND_MODULES = [
     "drill_twin.cli.node",
     "drill_twin.cli.ros_msgs",
     "drill_twin.cli.bag",
+    "drill_twin.cli.dashboard",
 ]
 
 

@@ -37,6 +37,9 @@ def register(subparsers) -> None:
                         "file is overwritten)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from drill_twin.live.run import add_live_options
+
+    add_live_options(p)
     p.set_defaults(func=run)
 
 
@@ -154,10 +157,12 @@ OUT_SUFFIXES = (".csv", ".npz")
 
 
 def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = None, progress: bool = True,
-             record: str | None = None, out_csv=None, keep: bool = True):
+             record: str | None = None, out_csv=None, keep: bool = True, live=None,
+             live_speed: float | None = 1.0):
     """Run the twin; returns (record dict of arrays or None when not `keep`, summary dict). `record`: MCAP
     bag to write the run to (bag.twin_bag.TwinBagWriter, the node's topics and messages); `out_csv`: an open
-    text file the frames stream into as CSV rows."""
+    text file the frames stream into as CSV rows; `live`: live.LiveOptions to serve the run on a Foxglove
+    WebSocket, paced at `live_speed` x real time (None: as fast as possible)."""
     from drill_twin.models.outputs import TWIN_OUTPUTS
     from drill_twin.scene import load_scene
     from drill_twin.scene.plausibility import print_warnings
@@ -180,6 +185,11 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         from drill_twin.bag.twin_bag import TwinBagWriter, initial_commands
 
         writer = TwinBagWriter(record, scene_name=scene.name, custom={"drill_twin.simulate": str(scene_path)})
+    viewer = None
+    if live is not None:
+        from drill_twin.live.run import LiveRun
+
+        viewer = LiveRun(live, frame, live_speed, log=lambda text: print(text, file=sys.stderr, flush=True))
     from drill_twin.twin.frame_driver import run_frames, schedule_from_rows
 
     first = {}
@@ -188,18 +198,32 @@ def simulate(scene_path: str, duration_s: float, setpoints_path: str | None = No
         if i == 0:  # includes numba's one-off kernel compile or cache load
             first["wall"] = time.perf_counter() - wall0
         sink.add(i, out)
+        if viewer is not None:
+            viewer.frame(out["t_s"], out, twin)
         if writer is not None:
             writer.write_state(out["t_s"], out, twin)
 
-    initial = initial_commands(twin, scene) if writer is not None else None
+    def on_setpoints(t, sp):
+        if writer is not None:
+            writer.write_setpoints(t, sp)
+        if viewer is not None:
+            viewer.setpoints(t, sp)
+
+    initial = None
+    if writer is not None:
+        initial = initial_commands(twin, scene)
+    elif viewer is not None:
+        initial = twin.setpoints()
     wall0 = time.perf_counter()
     try:  # the initial setpoints go into the bag as commands at t = 0, so the bag drives a replay
         run_frames(twin, n, schedule_from_rows(schedule, initial), on_frame=on_frame,
-                   on_setpoints=writer.write_setpoints if writer is not None else None,
+                   on_setpoints=on_setpoints if (writer is not None or viewer is not None) else None,
                    progress="simulate" if progress else None, names=())
     finally:
         if writer is not None:
             writer.close()
+        if viewer is not None:
+            viewer.close()
     wall = time.perf_counter() - wall0
     wall_first = first["wall"]
     ind = twin.indicators()
@@ -238,6 +262,9 @@ def run(args) -> int:
             raise InputError(f"--out {out}: unknown format {out.suffix or '(no suffix)'!r}; "
                              f"give {' or '.join(OUT_SUFFIXES)}")
         output_path(out)
+    from drill_twin.live.run import options_from_args, parse_speed
+
+    live = options_from_args(args, scene=args.scene) if args.live else None
     for path, option in ((args.record, "--record"), (args.plot, "--plot")):
         if path:
             output_path(path, option)
@@ -248,7 +275,8 @@ def run(args) -> int:
             tmp = stack.enter_context(atomic_output(out))
             fh = stack.enter_context(tmp.open("w", newline=""))
         rec, summary = simulate(args.scene, args.duration, args.setpoints, progress=not args.no_progress,
-                                record=args.record, out_csv=fh, keep=keep)
+                                record=args.record, out_csv=fh, keep=keep, live=live,
+                                live_speed=parse_speed(args.live_speed))
     if out is not None and out.suffix == ".npz":
         with atomic_output(out) as tmp:
             with tmp.open("wb") as fz:
