@@ -297,3 +297,24 @@ def test_rotor_rolling_in_a_stator_whirls_backward_at_r_over_c_omega():
     assert np.hypot(x, y).min() > c  # on the wall all along
     assert whirl < 0  # backward: against the spin (Omega > 0 about +z)
     assert -whirl == pytest.approx(r / c * omega, rel=2e-3)  # the issue asks 2 %; measured 0.05 %
+
+
+@pytest.mark.parametrize("axis", [(0, 0, 1.0), (1.0, 0, 0), (0.6, 0.0, 0.8), (0.0, 0.0, -1.0)])
+def test_contact_law_has_no_frame_singularity(axis):
+    """Vertical, horizontal, inclined and upward hole axes: the law is built on the hole axis alone, so
+    rotating the whole configuration rotates the force and keeps the torque, normal force and penetration."""
+    from scipy.spatial.transform import Rotation
+
+    prm = _law()
+    t0 = np.array([0.0, 0.0, 1.0])
+    x0 = np.array([0.0245, 0.0003, 1.3])  # 0.5 mm into the wall of R - r_c = 0.024
+    v0 = np.array([0.05, -0.2, 0.3])
+    ref = C.point_contact_py(x0, v0, 4.0, np.zeros(3), t0, 0.108, 0.084, 0.25, 0.35, prm)
+    t = np.asarray(axis, float) / np.linalg.norm(axis)
+    rot = Rotation.align_vectors([t], [t0])[0] * Rotation.from_rotvec(t0 * 0.7)
+    Rm = rot.as_matrix()
+    res = C.point_contact_py(Rm @ x0, Rm @ v0, 4.0, np.zeros(3), t, 0.108, 0.084, 0.25, 0.35, prm)
+    assert res["fn"] == pytest.approx(ref["fn"], rel=1e-12) and res["fn"] > 0
+    assert res["T"] == pytest.approx(ref["T"], rel=1e-10)
+    assert np.allclose(res["F"], Rm @ ref["F"], rtol=1e-10, atol=1e-9 * abs(ref["fn"]))
+    assert np.allclose(res["dF_dx"], Rm @ ref["dF_dx"] @ Rm.T, rtol=1e-9, atol=1e-9 * np.abs(ref["dF_dx"]).max())
