@@ -66,7 +66,7 @@ def densities():
 
 def _emit(name, args, exprs, outs):
     """Print a numba function computing exprs into outs (strings like 'g[0]') after CSE."""
-    repl, red = sp.cse(exprs, symbols=sp.numbered_symbols("z"), optimizations="basic")
+    repl, red = sp.cse(exprs, symbols=sp.numbered_symbols("z"))  # "basic" optimisations: 80x slower to derive
     lines = ['@njit(cache=True, error_model="numpy")', f"def {name}({', '.join(args)}):"]
     for s, e in repl:
         lines.append(f"    {s} = {sp.pycode(e)}")
