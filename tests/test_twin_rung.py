@@ -160,3 +160,42 @@ def test_max_bdf_order_reaches_the_integrator(method):
         twin.run(0.5, {"surface_rpm": 60.0})
         steps[order] = twin.stats["steps"]
     assert steps[1] > 5 * steps[5]
+
+
+class PendulumResidual(Pendulum):
+    """The same rung in residual form with its inertia as a mass matrix: F = [phi_q' - W, phi' - w, J w' - k (phi_q - phi)]."""
+
+    form = "residual"
+
+    def residual(self, t, y, yp, res):
+        res[0] = yp[0] - self.setpoint("surface_speed_rad_s", t)
+        res[1] = yp[1] - y[2]
+        res[2] = self.J * yp[2] - self.k * (y[0] - y[1])
+
+    def residual_jacobian(self, t, y, yp, cj, J):
+        J[:] = 0.0
+        J[0, 0] = cj
+        J[1, 1], J[1, 2] = cj, -1.0
+        J[2, 0], J[2, 1], J[2, 2] = -self.k, self.k, cj * self.J
+
+    def consistent_yp(self, t, y):
+        yd = np.empty(3)
+        self.rhs(t, y, yd)
+        return yd
+
+
+def test_twin_runs_a_residual_form_rung_on_ida():
+    """A rung with a mass matrix (form = "residual", as the ANCF string) runs through the same Twin; a setpoint
+    step re-initialises with a consistent y'."""
+    model = PendulumResidual()
+    twin = Twin(model, rtol=1e-8, atol=1e-10, window_s=2.0)
+    assert type(twin.solver).__name__ == "ResidualBDF"
+    rec = twin.run(1.0, {"surface_rpm": 60.0})
+    W, w_n = 2 * np.pi, np.sqrt(model.k / model.J)
+    ref = W * (1 - np.cos(w_n * rec["t_s"])) * 30 / np.pi
+    assert np.abs(rec["bit_rpm"] - ref).max() <= 1e-4 * 60.0
+    snap = twin.snapshot()
+    a = twin.run(0.2)
+    twin.restore(snap)
+    b = twin.run(0.2)
+    assert np.abs(a["bit_rpm"] - b["bit_rpm"]).max() <= 1e-4 * 60.0

@@ -22,7 +22,12 @@ TOP_DRIVE_MODE_OF = {"motor_voltage_v": "voltage", "speed_setpoint_rad_s": "rpm"
 @runtime_checkable
 class TwinModel(Protocol):
     """A dynamic rung of the twin. Attributes: fidelity (name), neq (states), lband/uband (half band widths
-    of df/dy), n_el (elements), ytyp (typical |y|, set by the twin from its tolerances)."""
+    of df/dy), n_el (elements), ytyp (typical |y|, set by the twin from its tolerances).
+
+    Two forms of the equations: form = "rhs" (the default when absent) gives y' = f(t, y) through rhs and jac
+    below (CVODE or IDA); form = "residual" gives F(t, y, y') = 0 instead, for rungs with a mass matrix, through
+    residual(t, y, yp, res), residual_jacobian(t, y, yp, cj, J) (band of dF/dy + cj dF/dy') and
+    consistent_yp(t, y) (IDA, drill_twin.solve.residual_bdf)."""
 
     fidelity: str
     neq: int

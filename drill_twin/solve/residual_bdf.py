@@ -16,15 +16,17 @@ from drill_twin.solve.bdf import Snapshot
 class ResidualBDF:
     """Variable-order, variable-step BDF (IDA) on resfn(t, y, yp, res) with jacfn(t, y, yp, cj, J) filling the
     band of a dense (N, N) J with dF/dy + cj dF/dyp (None: IDA's difference quotients). yp0: a consistent
-    initial derivative (the caller's; IDA does not correct it)."""
+    initial derivative (the caller's; IDA does not correct it); consistent_yp(t, y), when given, supplies it
+    again at every reinit and restore (after an input jump the old y' is no longer consistent)."""
 
     def __init__(self, resfn, y0, yp0, t0: float = 0.0, *, lband: int, uband: int, jacfn=None, rtol: float = 1e-4,
                  atol=1e-6, max_order: int = 5, max_step: float = 0.0, first_step: float = 0.0,
-                 max_num_steps: int = 100_000, exact_frames: bool = False):
+                 max_num_steps: int = 100_000, exact_frames: bool = False, consistent_yp=None):
         import sksundae as sun
 
         self.n = int(np.asarray(y0).shape[0])
         self.exact_frames = exact_frames
+        self._consistent_yp = consistent_yp  # (t, y) -> y' used by reinit/restore when no y' is given
         self._steps = 0
         self.n_reinit = 0
         self.n_advance = 0
@@ -60,16 +62,20 @@ class ResidualBDF:
         self.yp = np.array(yp, dtype=float)
 
     def reinit(self, t: float | None = None, y=None, yp=None):
-        """Restart the history at (t, y, yp) (defaults: the current state)."""
-        self._init(self.t if t is None else t, self.y if y is None else np.asarray(y, float),
-                   self.yp if yp is None else np.asarray(yp, float))
+        """Restart the history at (t, y, yp) (defaults: the current state; yp from consistent_yp if given)."""
+        t = self.t if t is None else float(t)
+        y = self.y if y is None else np.asarray(y, float)
+        if yp is None:
+            yp = self._consistent_yp(t, y) if self._consistent_yp is not None else self.yp
+        self._init(t, y, np.asarray(yp, float))
         self.n_reinit += 1
 
     def snapshot(self, **extra) -> Snapshot:
         return Snapshot(self.t, np.concatenate([self.y, self.yp]), dict(extra))
 
     def restore(self, snap: Snapshot):
-        self.reinit(snap.t, snap.y[:self.n], snap.y[self.n:])
+        yp = None if self._consistent_yp is not None else snap.y[self.n:]
+        self.reinit(snap.t, snap.y[:self.n], yp)
 
     def advance_to(self, t_out: float, tstop: float | None = None) -> np.ndarray:
         if t_out <= self.t:

@@ -11,6 +11,7 @@ from drill_twin.models.outputs import TWIN_OUTPUTS
 from drill_twin.models.rung import TOP_DRIVE_MODE_OF, TwinModel, build_model
 from drill_twin.scene.model import Scene
 from drill_twin.solve.bdf import BDFIntegrator, Snapshot
+from drill_twin.solve.residual_bdf import ResidualBDF
 from drill_twin.twin.indicators import StickSlipMonitor
 
 RAD_S_TO_RPM = 30.0 / np.pi
@@ -61,11 +62,18 @@ class Twin:
         y0 = model.initial_state() if y0 is None else np.asarray(y0, float)
         atol_v = model.atol_vector(atol)
         model.ytyp = np.maximum(atol_v / rtol, 1e-8)
-        self.solver = BDFIntegrator(
-            model.rhs, y0, 0.0, lband=model.lband, uband=model.uband,
-            jac=model.jac if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
-            max_step=max_step_s, max_order=max_order, exact_frames=exact_frames,
-        )
+        if getattr(model, "form", "rhs") == "residual":  # M y' = f form (mass matrix): IDA on the residual
+            self.solver = ResidualBDF(
+                model.residual, y0, model.consistent_yp(0.0, y0), 0.0, lband=model.lband, uband=model.uband,
+                jacfn=model.residual_jacobian if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v,
+                max_order=max_order, max_step=max_step_s, exact_frames=exact_frames,
+                consistent_yp=model.consistent_yp)
+        else:
+            self.solver = BDFIntegrator(
+                model.rhs, y0, 0.0, lband=model.lband, uband=model.uband,
+                jac=model.jac if jacobian == "numba_fd" else None, rtol=rtol, atol=atol_v, method=method,
+                max_step=max_step_s, max_order=max_order, exact_frames=exact_frames,
+            )
         ind = model.indicator_periods()
         self.period_estimate_s = ind["period_s"]
         self.monitor = StickSlipMonitor(window_s or max(2.5 * self.period_estimate_s, 5.0), ind["stiffness_nm_rad"],
