@@ -159,6 +159,8 @@ class AncfInHole:
             J[2 * j + 1, lo:hi] = 0.0
             J[2 * j + 1, 2 * j + 1] = 1.0
 
+    residual_jacobian = jacobian  # the name drill_twin.models.rung.TwinModel's residual form uses
+
     def consistent_yp(self, t, y) -> np.ndarray:
         """y' with u' = v and M v' = Q - f (held coordinates at rest)."""
         q, v = self.split(y)
