@@ -25,8 +25,11 @@ Laws:
   real, stable eigenvalue -1/tau (tau = bit_rock.stick_time, default 1 ms), stiff but harmless to an
   implicit method. What it costs: while stuck the solution is smooth and the solver takes large steps;
   each capture (slip -> stick) and breakaway resolves the blend over a few tau and a few w_st / |dw/dt|,
-  i.e. a few tens of extra steps per stick-slip cycle (`drill-twin bench twin` reports steps per law).
-  No event location and no solver restart is needed.
+  and the torsional waves the sudden stop sends up the string need short steps for a while. Measured on
+  the 5000 m goal case (`drill-twin bench twin`, 30 s, rtol 1e-4): 4802 steps against eq. 19's 3512
+  (1.37x, about 330 more per 7.8 s cycle). No event location and no solver restart is needed. Stick band
+  w_st (bit_rock.stick_velocity, default 0.05 rad/s) well below the indicators' 1 rpm (0.105 rad/s): a
+  narrower band costs more steps (0.01 rad/s: 1.8x), a wider one holds no better.
 """
 from __future__ import annotations
 
