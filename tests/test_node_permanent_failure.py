@@ -91,7 +91,7 @@ def test_sigint_during_start_up_is_one_line(after_s, tmp_path):
     assert "Traceback" not in err, err
     lines = [line for line in err.splitlines() if line.strip()]
     if not any("states, step" in line for line in lines):  # still starting up when the signal came
-        assert len(lines) <= 1 and proc.returncode in (130, -signal.SIGINT), err
+        assert len(lines) <= 1 and proc.returncode == 0, err
 
 
 ROGUE = """

@@ -510,7 +510,11 @@ class DrillTwinNode(Node):
         if failing:
             solver_msg = (f"permanent failure: every frame for {no_output_s:.1f} s failed "
                           f"({self.stepper.consecutive_failures} in a row): {self.stepper.last_error}")
-        solver = DiagnosticStatus(level=levels[2 if (new_failures or failing) else 0], name=f"{NODE_NAME}: solver",
+        last_failed = self.stepper.consecutive_failures > 0  # the latest frame failed: still an error now
+        if last_failed and not new_failures and not failing:
+            solver_msg = f"the last frame failed, restored the last good state: {self.stepper.last_error}"
+        solver = DiagnosticStatus(level=levels[2 if (new_failures or failing or last_failed) else 0],
+                                  name=f"{NODE_NAME}: solver",
                                   hardware_id=NODE_NAME, message=solver_msg)
         stats = dict(self.twin.stats)
         solver.values = [_kv(k, v) for k, v in stats.items()] + [
@@ -648,9 +652,8 @@ def main(args: list[str] | None = None, prog: str = "drill_twin_node") -> int:
         started = True
         node.run()
     except (KeyboardInterrupt, ExternalShutdownException):
-        if not started:
+        if not started:  # a requested stop, not an error: one line, exit 0 as after start-up
             print(f"{prog}: interrupted during start-up", file=sys.stderr)
-            rc = 130
     except (DrillTwinError, ParameterException) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         rc = 2

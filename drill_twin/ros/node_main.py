@@ -10,9 +10,9 @@ import sys
 PROG = "drill_twin_node"
 
 
-def _interrupted(signum, frame):  # nothing is open yet: leave at once
+def _interrupted(signum, frame):  # nothing is open yet: leave at once (a requested stop: exit 0)
     os.write(2, f"{PROG}: interrupted during start-up ({signal.Signals(signum).name})\n".encode())
-    os._exit(128 + signum)
+    os._exit(0)
 
 
 def main(args: list[str] | None = None) -> int:
