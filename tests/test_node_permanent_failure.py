@@ -11,7 +11,6 @@ from pathlib import Path
 import pytest
 
 from drill_twin.errors import SolverError
-from drill_twin.ros.stderr_capture import StderrThrottle
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_node_inprocess import SCENE, make_node, ros_env  # noqa: E402,F401

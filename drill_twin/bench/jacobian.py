@@ -6,7 +6,7 @@ Each case runs in a fresh subprocess (its peak RSS is its own): the twin of a 10
 - `sparse`: the compact band kernel scattered into the nonzeros of the sparse solver, O(N x bandwidth);
 - `band_dq`: SUNDIALS' own band difference quotients, no user array, O(N x bandwidth);
 - `auto`: what the twin uses (dense while the array is <= 64 MiB, else band_dq).
-Measured: peak RSS of the process, the time of one user Jacobian fill (the callback scikit-sundae calls,
+Measured: peak RSS of the process, the time of one user Jacobian fill (fastest of 20) (the callback scikit-sundae calls,
 for band_dq the lband + uband + 1 right-hand sides SUNDIALS evaluates instead), and the wall time of
 --sim-s simulated seconds. `dense` is skipped where its array alone would exceed --dense-max-gib (its
 memory is then given as 8 N^2 bytes, marked estimated).
@@ -72,37 +72,37 @@ def case(seg: float, storage: str, total_md: float, sim_s: float) -> dict:
     # one fill as scikit-sundae calls it
     f = np.empty(m.neq)
     m.rhs(0.0, y0, f)
-    reps = 5
+    reps = 20
+
+    def best(fn):
+        """Fastest of `reps` calls (the machine's other load only ever adds time)."""
+        times = []
+        for _ in range(reps):
+            t = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t)
+        return min(times)
     if storage == "dense":
         J = np.zeros((m.neq, m.neq))
         m.jac(0.0, y0, f, J)
-        t = time.perf_counter()
-        for _ in range(reps):
-            m.jac(0.0, y0, f, J)
-        fill = (time.perf_counter() - t) / reps
+        fill = best(lambda: m.jac(0.0, y0, f, J))
         del J
     elif storage in ("sparse", "auto") and solver.jacobian_storage.startswith("compact"):
         ab = np.zeros((m.lband + m.uband + 1, m.neq), order="F")
         m.jac_band(0.0, y0, f, ab)
-        t = time.perf_counter()
-        for _ in range(reps):
-            m.jac_band(0.0, y0, f, ab)
-        fill = (time.perf_counter() - t) / reps
+        fill = best(lambda: m.jac_band(0.0, y0, f, ab))
     else:  # SUNDIALS' band DQ (or auto -> dense user array): lband + uband + 1 rhs calls, or the dense fill
         if solver.jacobian_storage.startswith("dense"):
             ab = np.zeros((m.lband + m.uband + 1, m.neq), order="F")
             m.jac_band(0.0, y0, f, ab)
-            t = time.perf_counter()
-            for _ in range(reps):
-                m.jac_band(0.0, y0, f, ab)
-            fill = (time.perf_counter() - t) / reps
+            fill = best(lambda: m.jac_band(0.0, y0, f, ab))
         else:
             m.rhs(0.0, y0, f)
-            t = time.perf_counter()
-            for _ in range(reps):
+
+            def dq():
                 for _ in range(m.lband + m.uband + 1):
                     m.rhs(0.0, y0, f)
-            fill = (time.perf_counter() - t) / reps
+            fill = best(dq)
     t = time.perf_counter()
     n = max(1, int(round(sim_s / twin.frame_s)))
     for _ in range(n):
