@@ -11,7 +11,6 @@ from pathlib import Path
 import pytest
 
 from drill_twin.errors import SolverError
-from drill_twin.ros.stderr_capture import StderrThrottle
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_node_inprocess import SCENE, make_node, ros_env  # noqa: E402,F401
@@ -91,7 +90,7 @@ def test_sigint_during_start_up_is_one_line(after_s, tmp_path):
     assert "Traceback" not in err, err
     lines = [line for line in err.splitlines() if line.strip()]
     if not any("states, step" in line for line in lines):  # still starting up when the signal came
-        assert len(lines) <= 1 and proc.returncode in (130, -signal.SIGINT), err
+        assert len(lines) <= 1 and proc.returncode == 0, err
 
 
 ROGUE = """
