@@ -30,6 +30,7 @@ setup(
         "pint>=0.25.3",
         "matplotlib>=3.11.2",
         "tqdm>=4.70.1",
+    "dask[distributed]>=2026.11.0",
         "mcap>=1.6.0",
         "mcap-ros2-support>=0.6.0",
         "rosbags>=0.11.9",

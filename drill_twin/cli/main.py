@@ -18,6 +18,7 @@ SUBCOMMAND_MODULES = [
     "drill_twin.cli.replay",
     "drill_twin.cli.calibrate",
     "drill_twin.cli.node",
+    "drill_twin.cli.sweep",
 ]
 
 
