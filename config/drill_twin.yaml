@@ -32,4 +32,8 @@
     snapshot_period_s: 1.0         # good-state snapshots for solver-failure recovery
     frame_id: rig
     stats_file: ""                 # pacing statistics as JSON at shutdown; empty: off
+    advisory:                      # advisory setpoints from a what-if map (drill-twin sweep)
+      map_file: ""                 # sweep table over operation.rpm (and operation.wob); empty: off
+      threshold: 0.2               # advise from this stick-slip severity on; map points below it form the window
+      period_s: 5.0                # while in stick-slip, advise again after this much simulation time
     use_sim_time: false            # true with real_time true: step in lockstep with an external /clock

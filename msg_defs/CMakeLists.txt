@@ -8,6 +8,7 @@ find_package(std_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DrillState.msg"
   "msg/StickSlip.msg"
+  "msg/Advisory.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -72,8 +72,8 @@ def parse_vary(text: str) -> VarySpec:
     if len(parts) != 3:
         raise InputError(f"--vary {key}: expected START:STOP:STEP, got {rng!r}")
     nums = [_parse_number(p, key) for p in parts]
-    units = {u for _, u in nums if u}
-    unit = next(iter(units)) if units else _field_unit(field)
+    units = [u for _, u in nums if u]
+    unit = units[0] if units else _field_unit(field)  # START's unit, else the first one given
     ureg = registry()
     vals = []
     for (mag, u), name in zip(nums, ("START", "STOP", "STEP")):

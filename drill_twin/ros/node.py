@@ -232,6 +232,9 @@ class DrillTwinNode(Node):
         self.pub_stick_slip = self.create_publisher(StickSlip, "~/stick_slip", DATA_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DATA_QOS)
         self.pub_clock = None if self.real_time else self.create_publisher(Clock, "/clock", CLOCK_QOS)
+        from drill_twin.ros.advisory import AdvisoryPublisher   # issue 14: advice from a sweep map
+
+        self.advisory = AdvisoryPublisher(self, DATA_QOS)
         self.subs = {ch: self.create_subscription(Float64, topic, lambda msg, ch=ch: self._on_cmd(ch, msg),
                                                   DATA_QOS)
                      for ch, topic in CMD_TOPICS.items()}
@@ -446,6 +449,9 @@ class DrillTwinNode(Node):
         msg.header.stamp = self._time_msg(stamp_ns)
         msg.header.frame_id = self.frame_id
         self._publish(self.pub_stick_slip, msg, stamp_ns)
+        if self.advisory.enabled and self._last_output is not None:
+            self.advisory.on_stick_slip(ind, stamp_ns, self.twin.setpoints()["rpm_setpoint"],
+                                        self._last_output["wob_n"], self._publish)
 
     def diagnostics(self, stamp_ns: int) -> "DiagnosticArray":
         """Pacing, solver and input status as a DiagnosticArray (levels OK / WARN / ERROR)."""
@@ -537,6 +543,7 @@ class DrillTwinNode(Node):
             self.recorder.add_topic(pub.topic_name, typename)
         for sub in self.subs.values():
             self.recorder.add_topic(sub.topic_name, FLOAT64)
+        self.advisory.record_on(self.recorder)
 
     def _record_inputs(self, changes: dict, t_frame_ns: int) -> None:
         """Setpoints as applied (after the guard), stamped with the simulation time of the frame they
