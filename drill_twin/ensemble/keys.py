@@ -129,7 +129,7 @@ def set_value(raw: dict, key: str, value) -> None:
             except (IndexError, TypeError, KeyError):
                 raise ConfigError(key, "list index out of range") from None
         else:
-            if not isinstance(node.get(p), dict):
+            if not isinstance(node.get(p), (dict, list)):
                 if node.get(p) is not None:
                     raise ConfigError(key, f"{p} is not a mapping in the scene")
                 node[p] = {}

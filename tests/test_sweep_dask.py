@@ -1,0 +1,101 @@
+"""Sweeps on Dask distributed (a LocalCluster shared by the module, short scene, short runs): one worker
+and two workers give identical tables, a point that raises is reported while the others finish, and a
+sweep killed halfway reruns only its missing points."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drill_twin.ensemble.design import full_grid
+from drill_twin.ensemble.keys import parse_vary
+from drill_twin.ensemble.point import METRICS, TIMING, PointOptions
+from drill_twin.ensemble.runner import run_sweep
+from drill_twin.scene.loader import read_scene_yaml
+
+REPO = Path(__file__).resolve().parents[1]
+SCENE = REPO / "tests" / "ros_procs" / "short_scene.yaml"
+PHYSICS = [m for m in METRICS if m not in TIMING]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    lc = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR)
+    client = Client(lc)
+    yield client
+    client.close()
+    lc.close()
+
+
+def _sweep(client, specs, opts, **kw):
+    raw = read_scene_yaml(SCENE)
+    return run_sweep(raw, specs, full_grid(specs), opts, client=client, progress=False, **kw)
+
+
+def test_one_and_two_workers_give_identical_tables_and_a_raising_point_is_reported(cluster):
+    # string[1] is the 90 m collar of a 1000 m well: a 1100 m collar makes no valid string, so those
+    # points raise (ConfigError while building the scene) on the worker
+    specs = [parse_vary("operation.rpm=20:80:30"), parse_vary("string[1].length=100m:1100m:500m")]
+    opts = PointOptions(duration_s=6.0, sets=(("bit_rock.mu_d", 0.1), ("operation.wob", "150 kN")))
+    one_worker = [list(cluster.scheduler_info()["workers"])[0]]
+    a = _sweep(cluster, specs, opts, only_workers=one_worker)
+    b = _sweep(cluster, specs, opts)
+    assert a.workers == 1 and b.workers == 2 and a.ran == b.ran == 9
+    assert {r["result"]["worker"] for r in a.rows} == {a.rows[0]["result"]["worker"]}
+    assert len({r["result"]["worker"] for r in b.rows}) == 2      # both workers took points
+    failed = [r for r in b.rows if "error" in r["result"]]
+    assert [r["values"]["string[1].length"] for r in failed] == [1100.0] * 3 and b.failed == 3
+    assert all(r["result"]["error"].startswith("ConfigError") for r in failed)
+    ok = [r for r in b.rows if "error" not in r["result"]]
+    assert len(ok) == 6 and all(np.isfinite(r["result"]["mean_bit_rpm"]) for r in ok)
+    for ra, rb in zip(a.rows, b.rows):
+        assert ra["values"] == rb["values"]
+        if "error" in rb["result"]:
+            assert ra["result"]["error"] == rb["result"]["error"]
+        else:
+            # bit for bit (repr: nan equals nan)
+            assert [repr(ra["result"][m]) for m in PHYSICS] == [repr(rb["result"][m]) for m in PHYSICS]
+    # the comparison covers stick-slip (20 rpm) and steady drilling (80 rpm); the twin does what the row
+    # says: mean bit RPM at the row's setpoint where it drills steadily
+    sev = {r["values"]["operation.rpm"]: r["result"]["severity"] for r in ok}
+    assert sev[20.0] > 1.0 and sev[80.0] < 0.2
+    assert all(np.isfinite(r["result"]["period_s"]) for r in ok if r["values"]["operation.rpm"] == 20.0)
+    for r in ok:
+        if r["result"]["severity"] < 0.2:
+            assert r["result"]["mean_bit_rpm"] == pytest.approx(r["values"]["operation.rpm"], rel=0.02)
+
+
+def test_killed_sweep_reruns_only_the_missing_points(cluster, tmp_path):
+    out = tmp_path / "map"
+    cache = tmp_path / "map.cache"
+    cmd = [sys.executable, "-m", "drill_twin.cli.main", "sweep", str(SCENE), "--vary",
+           "operation.rpm=40:110:10", "--duration", "20", "--scheduler", cluster.scheduler.address,
+           "--out", str(out), "--no-plot", "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while len(list(cache.glob("*.json"))) < 3 and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = {p.name: p.stat().st_mtime_ns for p in cache.glob("*.json")}
+    assert 3 <= len(done) < 8, f"killed with {len(done)} of 8 points cached"
+    assert not out.with_suffix(".csv").exists()          # killed before the table was written
+    time.sleep(1.0)  # let the scheduler drop the killed client's tasks
+    rerun = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"({8 - len(done)} run, {len(done)} from the cache, 0 failed)" in rerun.stdout
+    assert all(p.stat().st_mtime_ns == done[p.name] for p in cache.glob("*.json") if p.name in done)
+    table = json.loads(out.with_suffix(".json").read_text())
+    assert [r["operation.rpm"] for r in table["rows"]] == list(range(40, 111, 10))
+    assert all(r["error"] == "" and r["severity"] is not None for r in table["rows"])
