@@ -96,25 +96,50 @@ def state_matrix(scene, rpm: float, wob_n: float | None = None) -> np.ndarray:
     return A
 
 
-def growth_rate(scene, rpm: float, wob_n: float | None = None) -> float:
-    """Largest real part of the eigenvalues (1/s): > 0 unstable (stick-slip grows), < 0 stable."""
-    return float(np.max(scipy.linalg.eigvals(state_matrix(scene, rpm, wob_n)).real))
+def first_mode_rad_s(scene) -> float:
+    """Rayleigh estimate of the first torsional frequency (rad/s) of the string clamped at the top, from
+    its static twist shape under a bit torque (the shift of the sparse eigen-solve)."""
+    from drill_twin.string import discretise
+
+    mod = scene.section("model")
+    segs = discretise(scene, mod.segment_length_m, min(mod.bha_segment_length_m, mod.segment_length_m))
+    L = segs.length_m
+    phi = np.concatenate([[0.0], np.cumsum(L / segs.gj_nm2)])  # twist under a unit bit torque
+    J = np.zeros(len(L) + 1)
+    J[:-1] += 0.5 * segs.polar_inertia_kg_m * L
+    J[1:] += 0.5 * segs.polar_inertia_kg_m * L
+    return float(np.sqrt(phi[-1] / np.sum(J * phi ** 2)))
 
 
-def stability_boundary_rpm(scene, wob_n: float | None = None, lo: float = 5.0, hi: float = 400.0,
+def growth_rate(scene, rpm: float, wob_n: float | None = None, method: str = "sparse") -> float:
+    """Largest real part of the eigenvalues (1/s): > 0 unstable (stick-slip grows), < 0 stable.
+    method dense: all eigenvalues (scipy.linalg.eigvals); sparse: the 12 nearest to i w1 and the 6
+    nearest to 0 by shift-invert Arnoldi (the low torsional modes and the drive's own modes, where
+    velocity weakening can win: higher modes carry more Kelvin-Voigt damping)."""
+    A = state_matrix(scene, rpm, wob_n)
+    if method == "dense":
+        return float(np.max(scipy.linalg.eigvals(A).real))
+    from scipy.sparse import csc_matrix
+    from scipy.sparse.linalg import eigs
+
+    As = csc_matrix(A.astype(complex))
+    w1 = first_mode_rad_s(scene)
+    vals = np.concatenate([eigs(As, k=12, sigma=1j * w1, return_eigenvectors=False),
+                           eigs(As, k=6, sigma=0.05 * w1, return_eigenvectors=False)])
+    return float(np.max(vals.real))
+
+
+def stability_boundary_rpm(scene, wob_n: float | None = None, lo: float = 20.0, hi: float = 400.0,
                            tol_rpm: float = 0.05) -> float:
-    """The RPM above which steady drilling is linearly stable (bisection on the growth rate; nan when it
-    does not change sign in [lo, hi])."""
+    """The RPM above which steady drilling is linearly stable: the root of the growth rate in [lo, hi]
+    (Brent's method), with lo in the velocity-weakening range where it is unstable; nan when the growth
+    rate does not change sign there. (At very low RPM, below the peak of eq. 19, the bit damps again.)"""
+    import scipy.optimize
+
     g_lo, g_hi = growth_rate(scene, lo, wob_n), growth_rate(scene, hi, wob_n)
     if not (g_lo > 0 > g_hi):
         return float("nan")
-    while hi - lo > tol_rpm:
-        mid = 0.5 * (lo + hi)
-        if growth_rate(scene, mid, wob_n) > 0:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return float(scipy.optimize.brentq(lambda r: growth_rate(scene, r, wob_n), lo, hi, xtol=tol_rpm))
 
 
 def axial_coupling_ratio(scene, rpm: float, wob_n: float | None = None, period_s: float = 7.0) -> float:
