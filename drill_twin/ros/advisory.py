@@ -63,6 +63,8 @@ class AdvisoryPublisher:
         if not self.enabled:
             return
         sev = finite(ind.severity, default=0.0)
+        if self.node.twin.t < ind.window_s:
+            return  # the window still holds the start-up: not yet a stick-slip reading
         if sev < self.threshold:
             self._next_ns = None  # the episode is over
             return
