@@ -20,7 +20,7 @@ METRICS = ("severity", "stick_fraction", "period_s", "state", "mean_bit_rpm", "m
 over the indicator window at the end of the run, mean bit RPM, mean ROP and peak surface torque over that
 window, the exponential growth rate of the bit-speed oscillation over the run (meaningful from a
 perturbed steady start), and the real-time factor of the run."""
-TIMING = ("rtf", "wall_s", "worker")
+TIMING = ("rtf", "wall_s", "task_s", "worker")
 """Columns that depend on the machine, not on the point (left out when tables are compared)."""
 START_MODES = ("scene", "steady")
 FEED_MODES = ("rop", "scene")
@@ -166,12 +166,14 @@ def run_point_safe(raw_base: dict, values: dict, opts: PointOptions) -> dict:
     import socket
 
     where = f"{socket.gethostname()}:{os.getpid()}"
+    t0 = time.perf_counter()
     try:
         out = run_point(raw_base, values, opts)
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the sweep
         msg = str(exc).splitlines()[0] if str(exc) else ""
         return {"error": f"{type(exc).__name__}: {msg}", "worker": where}
     out["worker"] = where
+    out["task_s"] = time.perf_counter() - t0  # the whole point on the worker: scene, twin build, run
     return out
 
 

@@ -28,6 +28,7 @@ class SweepResult:
     failed: int = 0
     wall_s: float = 0.0
     warm_up_s: list = field(default_factory=list)  # per worker, seconds to load the kernels
+    points_wall_s: float = 0.0  # from the points' submission to the last result (after the warm-up)
     workers: int = 0
     scheduler: str = ""
 
@@ -101,6 +102,7 @@ def run_sweep(raw_scene: dict, specs: list[VarySpec], points: list[dict], opts: 
             warms = [client.submit(warm_up, raw_f, workers=[a], allow_other_workers=False, pure=False)
                      for a in addrs]
             res.warm_up_s = client.gather(warms)
+            t_points = time.perf_counter()
             futs = {}
             token = uuid.uuid4().hex[:8]  # unique task keys: a second sweep never reuses this one's results
             for row, sv in todo:
@@ -130,6 +132,7 @@ def run_sweep(raw_scene: dict, specs: list[VarySpec], points: list[dict], opts: 
                     _write_atomic(cache / f"{row['id']}.json", {"values": row["values"], "result": out})
                 if bar is not None:
                     bar.update(1)
+            res.points_wall_s = time.perf_counter() - t_points
             if bar is not None:
                 bar.close()
         finally:
