@@ -54,7 +54,8 @@ def plot_map(table: SweepTable, quantity: str, path: str, threshold: float, titl
                     ax.tricontour(x[fin], y[fin], sev[fin], levels=[threshold], colors="w", linewidths=2)
                 except (ValueError, RuntimeError):
                     pass
-        ax.plot(x[~ok], y[~ok], "rx", ms=10, label="failed")
+        if (~ok).any():
+            ax.plot(x[~ok], y[~ok], "rx", ms=10, label="failed")
         fig.colorbar(m, ax=ax, label=QUANTITIES.get(quantity, quantity))
         ax.set_xlabel(label[0])
         ax.set_ylabel(label[1])

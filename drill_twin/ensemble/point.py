@@ -14,10 +14,11 @@ import numpy as np
 
 from drill_twin.errors import ConfigError, InputError
 
-METRICS = ("severity", "stick_fraction", "period_s", "state", "mean_bit_rpm", "mean_rop_m_h",
-           "peak_surface_torque_nm", "growth_rate_1_s", "rtf")
+METRICS = ("severity", "stick_fraction", "period_s", "state", "bit_bounce_fraction", "mean_bit_rpm",
+           "mean_rop_m_h", "peak_surface_torque_nm", "growth_rate_1_s", "rtf")
 """Per-point columns: stick-slip severity (max - min) / (2 mean) of bit RPM, stick fraction and period
-over the indicator window at the end of the run, mean bit RPM, mean ROP and peak surface torque over that
+over the indicator window at the end of the run, the share of it with the bit off the rock (bit bounce;
+the axial-torsional rung has no lateral motion, so no whirl indicator), mean bit RPM, mean ROP and peak surface torque over that
 window, the exponential growth rate of the bit-speed oscillation over the run (meaningful from a
 perturbed steady start), and the real-time factor of the run."""
 TIMING = ("rtf", "wall_s", "task_s", "worker")
@@ -112,6 +113,7 @@ def point_metrics(twin, rec: dict, wall_s: float) -> dict:
         "stick_fraction": num(ind.stick_fraction),
         "period_s": num(ind.period_s),
         "state": str(ind.state),
+        "bit_bounce_fraction": num(ind.bit_bounce_fraction),
         "mean_bit_rpm": float(np.mean(rec["bit_rpm"][win])),
         "mean_rop_m_h": float(np.mean(rec["rop_m_h"][win])),
         "peak_surface_torque_nm": float(np.max(np.abs(rec["surface_torque_nm"][win]))),
