@@ -47,18 +47,19 @@ def test_one_and_two_workers_give_identical_tables_and_a_raising_point_is_report
     # points raise (ConfigError while building the scene) on the worker
     specs = [parse_vary("operation.rpm=20:80:30"), parse_vary("string[1].length=100m:1100m:500m")]
     opts = PointOptions(duration_s=6.0, sets=(("bit_rock.mu_d", 0.1), ("operation.wob", "150 kN")))
-    one_worker = [list(cluster.scheduler_info()["workers"])[0]]
-    a = _sweep(cluster, specs, opts, only_workers=one_worker)
-    b = _sweep(cluster, specs, opts)
-    assert a.workers == 1 and b.workers == 2 and a.ran == b.ran == 9
-    assert {r["result"]["worker"] for r in a.rows} == {a.rows[0]["result"]["worker"]}
-    assert len({r["result"]["worker"] for r in b.rows}) == 2      # both workers took points
+    w0, w1 = list(cluster.scheduler_info()["workers"])
+    a = _sweep(cluster, specs, opts, only_workers=[w0])   # every point on one worker process
+    c = _sweep(cluster, specs, opts, only_workers=[w1])   # ... on the other one
+    b = _sweep(cluster, specs, opts)                      # on both, as the scheduler likes
+    assert a.workers == c.workers == 1 and b.workers == 2 and a.ran == b.ran == c.ran == 9
+    wa, wc = ({r["result"]["worker"] for r in x.rows} for x in (a, c))
+    assert len(wa) == len(wc) == 1 and wa != wc
     failed = [r for r in b.rows if "error" in r["result"]]
     assert [r["values"]["string[1].length"] for r in failed] == [1100.0] * 3 and b.failed == 3
     assert all(r["result"]["error"].startswith("ConfigError") for r in failed)
     ok = [r for r in b.rows if "error" not in r["result"]]
     assert len(ok) == 6 and all(np.isfinite(r["result"]["mean_bit_rpm"]) for r in ok)
-    for ra, rb in zip(a.rows, b.rows):
+    for ra, rb in [*zip(a.rows, b.rows), *zip(c.rows, b.rows)]:
         assert ra["values"] == rb["values"]
         if "error" in rb["result"]:
             assert ra["result"]["error"] == rb["result"]["error"]
