@@ -31,6 +31,7 @@ def test_ranges_with_units_convert_to_the_start_unit():
     ("operation.rpm=40:200", InputError), ("operation.rpm=200:40:10", InputError),
     ("operation.rpm=40:200:0", InputError), ("operation.wob=40m:200m:20m", ConfigError),
     ("operation.rpm=a:b:c", InputError), ("operation.rpm", InputError),
+    ("operation.rpm=-20:100:10", ConfigError), ("bit_rock.rop_law=1:2:1", ConfigError),
 ])
 def test_bad_keys_and_ranges_are_one_line_errors(text, exc):
     with pytest.raises(exc):

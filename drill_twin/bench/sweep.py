@@ -5,8 +5,9 @@ stick-slip at low RPM), each point --duration simulated seconds (default 30 s, t
 runs on a fresh LocalCluster of 1 and of 2 worker processes (--workers), without the cache. Reported per
 worker count: points per minute (after the workers' one-off kernel load, which is reported apart), the
 mean cost of a point on a worker (task_s: scene, twin build and run), the scheduler overhead per point
-(workers x wall - sum of task times, over the points: what Dask adds to each point, including idle
-workers at the tail), and the speed-up over one worker. Goals: overhead <= 5 % of a point's cost,
+(Dask's own cost per task: 200 empty tasks through the same cluster, x workers / 200), the idle time
+per point (workers x wall - sum of task times, over the points: scheduling plus workers waiting, for
+the CPU on a loaded machine or at the tail of the sweep), and the speed-up over one worker. Goals: overhead <= 5 % of a point's cost,
 1 -> 2 worker speed-up >= 1.8x. The machine's load average is recorded with the result: on a shared
 machine the speed-up says as much about the neighbours as about Dask. Writes sweep.json, sweep.md and
 sweep.png to --out.
@@ -49,6 +50,10 @@ def _one(raw, specs, points, opts, workers: int) -> dict:
     start_s = time.perf_counter() - t0
     try:
         res = run_sweep(raw, specs, points, opts, client=client, progress=False)
+        # Dask's own cost per task: 200 empty tasks through the same cluster
+        t1 = time.perf_counter()
+        client.gather(client.map(_noop, range(200), pure=False))
+        task_overhead = (time.perf_counter() - t1) * workers / 200
     finally:
         client.close()
         cluster.close()
@@ -57,11 +62,16 @@ def _one(raw, specs, points, opts, workers: int) -> dict:
     wall = res.points_wall_s  # from the points' submission to the last result, after the warm-up
     n = len(points)
     mean_task = sum(tasks) / len(tasks)
-    overhead = max(workers * wall - sum(tasks), 0.0) / n
+    gaps = max(workers * wall - sum(tasks), 0.0) / n
     return {"workers": workers, "points": n, "failed": res.failed, "cluster_start_s": start_s,
             "kernel_load_s": warm, "wall_s": wall, "points_per_min": 60.0 * n / wall,
-            "mean_point_s": mean_task, "overhead_per_point_s": overhead,
-            "overhead_fraction": overhead / mean_task, "load_avg_before": load0, "load_avg_after": os.getloadavg()[0]}
+            "mean_point_s": mean_task, "overhead_per_point_s": task_overhead,
+            "overhead_fraction": task_overhead / mean_task, "idle_per_point_s": gaps,
+            "idle_fraction": gaps / mean_task, "load_avg_before": load0, "load_avg_after": os.getloadavg()[0]}
+
+
+def _noop(i):
+    return i
 
 
 def run(args) -> int:
@@ -101,11 +111,12 @@ def run(args) -> int:
 def _markdown(r: dict) -> str:
     lines = [f"# bench sweep: {r['points']} points of {r['duration_s']:g} s ({Path(r['scene']).name}), "
              f"{r['cpu_count']} CPUs", "",
-             "| workers | points/min | mean point (s) | overhead/point (s) | overhead % | speed-up | kernel load (s) "
-             "| load avg before/after |", "|---|---|---|---|---|---|---|---|"]
+             "| workers | points/min | mean point (s) | Dask overhead/point (s) | overhead % | idle/point (s) "
+             "| speed-up | kernel load (s) | load avg before/after |", "|---|---|---|---|---|---|---|---|---|"]
     for x in r["runs"]:
         lines.append(f"| {x['workers']} | {x['points_per_min']:.1f} | {x['mean_point_s']:.2f} | "
-                     f"{x['overhead_per_point_s']:.3f} | {100 * x['overhead_fraction']:.1f} | {x['speedup']:.2f} | "
+                     f"{x['overhead_per_point_s']:.4f} | {100 * x['overhead_fraction']:.2f} | "
+                     f"{x['idle_per_point_s']:.3f} | {x['speedup']:.2f} | "
                      f"{x['kernel_load_s']:.1f} | {x['load_avg_before']:.1f} / {x['load_avg_after']:.1f} |")
     s = r["speedup_1_to_2"]
     lines += ["", f"Goals: overhead <= {100 * r['goal_overhead_fraction']:.0f} % of a point: "

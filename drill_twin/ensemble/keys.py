@@ -84,16 +84,18 @@ def parse_vary(text: str) -> VarySpec:
                 raise InputError(f"--vary {key}: {name} in {u} does not convert to {unit}") from None
         vals.append(mag)
     start, stop, step = vals
-    if unit:  # the unit must suit the key (e.g. kN for a force): convert one value to the field's SI unit
-        from drill_twin.scene.units import to_si
-
-        to_si(f"{start!r} {unit}", field.unit, key, field.plain_unit)
     if not all(np.isfinite(vals)):
         raise InputError(f"--vary {key}: START, STOP and STEP must be finite")
     if not step > 0:
         raise InputError(f"--vary {key}: STEP must be positive, got {step:g}")
     if stop < start:
         raise InputError(f"--vary {key}: STOP ({stop:g}) is below START ({start:g})")
+    # the unit must suit the key (kN for a force) and both ends must pass the key's own check
+    # (positive, range ...): the scene loader's conversion and check on START and STOP
+    from drill_twin.scene.schema import read_value
+
+    for v in (start, stop):
+        read_value(f"{v!r} {unit}" if unit else (int(round(v)) if field.kind is int else float(v)), field, key)
     integer = field.kind is int and field.unit is None
     if integer and any(abs(v - round(v)) > 1e-9 for v in vals):
         raise InputError(f"--vary {key}: an integer key needs integer START, STOP and STEP")
