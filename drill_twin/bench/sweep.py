@@ -7,7 +7,9 @@ worker count: points per minute (after the workers' one-off kernel load, which i
 mean cost of a point on a worker (task_s: scene, twin build and run), the scheduler overhead per point
 (Dask's own cost per task: 200 empty tasks through the same cluster, x workers / 200), the idle time
 per point (workers x wall - sum of task times, over the points: scheduling plus workers waiting, for
-the CPU on a loaded machine or at the tail of the sweep), and the speed-up over one worker. Goals: overhead <= 5 % of a point's cost,
+the CPU on a loaded machine or at the tail of the sweep), the mean CPU time of a point, the concurrency
+(sum of task times / wall: how many points were in progress at once on average) and the speed-up over
+one worker. A point's wall time well above its CPU time means the workers waited for a core. Goals: overhead <= 5 % of a point's cost,
 1 -> 2 worker speed-up >= 1.8x. The machine's load average is recorded with the result: on a shared
 machine the speed-up says as much about the neighbours as about Dask. Writes sweep.json, sweep.md and
 sweep.png to --out.
@@ -58,6 +60,7 @@ def _one(raw, specs, points, opts, workers: int) -> dict:
         client.close()
         cluster.close()
     tasks = [r["result"]["task_s"] for r in res.rows if "task_s" in (r["result"] or {})]
+    cpu = [r["result"]["task_cpu_s"] for r in res.rows if "task_cpu_s" in (r["result"] or {})]
     warm = max(res.warm_up_s) if res.warm_up_s else 0.0
     wall = res.points_wall_s  # from the points' submission to the last result, after the warm-up
     n = len(points)
@@ -67,7 +70,8 @@ def _one(raw, specs, points, opts, workers: int) -> dict:
             "kernel_load_s": warm, "wall_s": wall, "points_per_min": 60.0 * n / wall,
             "mean_point_s": mean_task, "overhead_per_point_s": task_overhead,
             "overhead_fraction": task_overhead / mean_task, "idle_per_point_s": gaps,
-            "idle_fraction": gaps / mean_task, "load_avg_before": load0, "load_avg_after": os.getloadavg()[0]}
+            "idle_fraction": gaps / mean_task, "mean_point_cpu_s": sum(cpu) / len(cpu),
+            "concurrency": sum(tasks) / wall, "load_avg_before": load0, "load_avg_after": os.getloadavg()[0]}
 
 
 def _noop(i):
@@ -111,12 +115,14 @@ def run(args) -> int:
 def _markdown(r: dict) -> str:
     lines = [f"# bench sweep: {r['points']} points of {r['duration_s']:g} s ({Path(r['scene']).name}), "
              f"{r['cpu_count']} CPUs", "",
-             "| workers | points/min | mean point (s) | Dask overhead/point (s) | overhead % | idle/point (s) "
-             "| speed-up | kernel load (s) | load avg before/after |", "|---|---|---|---|---|---|---|---|---|"]
+             "| workers | points/min | mean point wall / CPU (s) | Dask overhead/point (s) | overhead % | "
+             "idle/point (s) | concurrency | speed-up | kernel load (s) | load avg before/after |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for x in r["runs"]:
-        lines.append(f"| {x['workers']} | {x['points_per_min']:.1f} | {x['mean_point_s']:.2f} | "
+        lines.append(f"| {x['workers']} | {x['points_per_min']:.1f} | {x['mean_point_s']:.2f} / "
+                     f"{x['mean_point_cpu_s']:.2f} | "
                      f"{x['overhead_per_point_s']:.4f} | {100 * x['overhead_fraction']:.2f} | "
-                     f"{x['idle_per_point_s']:.3f} | {x['speedup']:.2f} | "
+                     f"{x['idle_per_point_s']:.3f} | {x['concurrency']:.2f} | {x['speedup']:.2f} | "
                      f"{x['kernel_load_s']:.1f} | {x['load_avg_before']:.1f} / {x['load_avg_after']:.1f} |")
     s = r["speedup_1_to_2"]
     lines += ["", f"Goals: overhead <= {100 * r['goal_overhead_fraction']:.0f} % of a point: "

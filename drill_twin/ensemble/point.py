@@ -21,7 +21,7 @@ over the indicator window at the end of the run, the share of it with the bit of
 the axial-torsional rung has no lateral motion, so no whirl indicator), mean bit RPM, mean ROP and peak surface torque over that
 window, the exponential growth rate of the bit-speed oscillation over the run (meaningful from a
 perturbed steady start), and the real-time factor of the run."""
-TIMING = ("rtf", "wall_s", "task_s", "worker")
+TIMING = ("rtf", "wall_s", "task_s", "task_cpu_s", "worker")
 """Columns that depend on the machine, not on the point (left out when tables are compared)."""
 START_MODES = ("scene", "steady")
 FEED_MODES = ("rop", "scene")
@@ -169,6 +169,7 @@ def run_point_safe(raw_base: dict, values: dict, opts: PointOptions) -> dict:
 
     where = f"{socket.gethostname()}:{os.getpid()}"
     t0 = time.perf_counter()
+    c0 = time.process_time()
     try:
         out = run_point(raw_base, values, opts)
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the sweep
@@ -176,6 +177,7 @@ def run_point_safe(raw_base: dict, values: dict, opts: PointOptions) -> dict:
         return {"error": f"{type(exc).__name__}: {msg}", "worker": where}
     out["worker"] = where
     out["task_s"] = time.perf_counter() - t0  # the whole point on the worker: scene, twin build, run
+    out["task_cpu_s"] = time.process_time() - c0  # CPU time of the worker process for it
     return out
 
 
