@@ -114,3 +114,17 @@ def test_table_round_trip_through_csv_and_json(tmp_path):
     assert json.loads(paths[1].read_text())["rows"][1]["error"] == "ConfigError: x"
     if not any(p.suffix == ".parquet" for p in paths):
         assert not (tmp_path / "m.parquet").exists()  # never a CSV under a .parquet name
+
+
+def test_heat_maps_of_a_grid_a_scatter_and_a_line_are_written(tmp_path):
+    from drill_twin.ensemble.heatmap import plot_map
+
+    grid = _map(lambda r, w: 1.0 if r < 60 + 0.5 * w else 0.05, lambda r, w: 1e-3 * r * w)
+    scatter = SweepTable(grid.keys, grid.units, grid.rows[:-1])          # not a full grid any more
+    line = SweepTable(["operation.rpm"], ["rpm"], [dict(r, error="") for r in grid.rows if r["operation.wob"] == 120])
+    line.rows[0]["error"] = "ConfigError: x"
+    for name, table in (("grid", grid), ("scatter", scatter), ("line", line)):
+        for q in ("severity", "mean_rop_m_h"):
+            path = tmp_path / f"{name}_{q}.png"
+            plot_map(table, q, str(path), 0.2)
+            assert path.stat().st_size > 10_000

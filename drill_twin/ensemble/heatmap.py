@@ -50,10 +50,7 @@ def plot_map(table: SweepTable, quantity: str, path: str, threshold: float, titl
             m = ax.scatter(x, y, c=z, cmap="viridis", s=40)
             fin = np.isfinite(sev)
             if fin.sum() >= 4 and np.nanmin(sev) < threshold < np.nanmax(sev):
-                try:
-                    ax.tricontour(x[fin], y[fin], sev[fin], levels=[threshold], colors="w", linewidths=2)
-                except (ValueError, RuntimeError):
-                    pass
+                ax.tricontour(x[fin], y[fin], sev[fin], levels=[threshold], colors="k", linewidths=2)
         if (~ok).any():
             ax.plot(x[~ok], y[~ok], "rx", ms=10, label="failed")
         fig.colorbar(m, ax=ax, label=QUANTITIES.get(quantity, quantity))
