@@ -3,6 +3,7 @@ and two workers give identical tables, a point that raises is reported while the
 sweep killed halfway reruns only its missing points."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -93,10 +94,16 @@ def test_killed_sweep_reruns_only_the_missing_points(cluster, tmp_path):
     assert 3 <= len(done) < 8, f"killed with {len(done)} of 8 points cached"
     assert not out.with_suffix(".csv").exists()          # killed before the table was written
     time.sleep(1.0)  # let the scheduler drop the killed client's tasks
-    rerun = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    rerun = subprocess.run(cmd + ["--advise", "40,60kN"], env=env, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     assert f"({8 - len(done)} run, {len(done)} from the cache, 0 failed)" in rerun.stdout
-    assert all(p.stat().st_mtime_ns == done[p.name] for p in cache.glob("*.json") if p.name in done)
+    rewritten = [p.name for p in cache.glob("*.json") if p.name in done and p.stat().st_mtime_ns != done[p.name]]
+    assert not rewritten, (rewritten, rerun.stdout, rerun.stderr)
     table = json.loads(out.with_suffix(".json").read_text())
     assert [r["operation.rpm"] for r in table["rows"]] == list(range(40, 111, 10))
     assert all(r["error"] == "" and r["severity"] is not None for r in table["rows"])
+    # the short string stick-slips at 40 rpm (60 kN): the advice moves to a point of the window
+    sev = {r["operation.rpm"]: r["severity"] for r in table["rows"]}
+    advice = re.search(r"advice: (\d+) rpm, 60 kN: stick-slip", rerun.stdout)
+    assert sev[40.0] > 0.2 and advice is not None, rerun.stdout
+    assert sev[float(advice[1])] < 0.2

@@ -47,7 +47,8 @@ def register(subparsers) -> None:
                    help="severity below which a point counts as free of stick-slip (default 0.2, the "
                         "indicators' 'none')")
     p.add_argument("--advise", metavar="RPM,WOB",
-                   help="also print the advisory setpoint for this current setpoint (WOB with unit, e.g. 60,120kN)")
+                   help="also print the advisory setpoint for this current setpoint, e.g. 60,120kN (a bare WOB is in "
+                        "the map's WOB unit)")
     p.add_argument("--no-plot", action="store_true", help="no heat maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -108,8 +109,13 @@ def run(args) -> int:
         parts = args.advise.split(",")
         if len(parts) != 2:
             raise InputError(f"--advise {args.advise!r}: expected RPM,WOB (e.g. 60,120kN)")
+        from drill_twin.ensemble.window import WOB_KEY
+
         rpm, _ = _parse_number(parts[0], "--advise")
-        wob = to_si(parts[1].strip() if any(c.isalpha() for c in parts[1]) else float(parts[1]), "N", "--advise")
+        mag, unit = _parse_number(parts[1], "--advise")
+        if not unit:  # a bare WOB is in the map's WOB unit (kN for operation.wob=40kN:...), else N
+            unit = table.unit_of(WOB_KEY) if WOB_KEY in table.keys else "N"
+        wob = to_si(f"{mag!r} {unit}" if unit else mag, "N", "--advise")
         a = advise(table, rpm, wob, args.threshold)
         print(f"advice: {a.rpm:.0f} rpm, {a.wob_n / 1e3:.0f} kN: {a.reason}")
     return 0 if res.failed == 0 else 1
