@@ -128,3 +128,21 @@ def test_heat_maps_of_a_grid_a_scatter_and_a_line_are_written(tmp_path):
             path = tmp_path / f"{name}_{q}.png"
             plot_map(table, q, str(path), 0.2)
             assert path.stat().st_size > 10_000
+
+
+def test_linear_boundary_of_a_map_is_where_the_growth_rate_changes_sign():
+    from drill_twin.cli.sweep import linear_boundary
+    from drill_twin.ensemble.point import PointOptions, point_scene
+    from drill_twin.scene.loader import read_scene_yaml
+    from drill_twin.verify.torsional_stability import growth_rate
+
+    raw = read_scene_yaml(SCENE)
+    raw["bit_rock"] = {"mu_d": 0.1}
+    table = _map(lambda r, w: 0.0, lambda r, w: 0.0)
+    opts = PointOptions(duration_s=1.0)
+    rpm, wob = linear_boundary(raw, table, opts)
+    assert list(wob) == [40, 80, 120, 160, 200]     # in the map's unit, kN
+    scene = point_scene(raw, {}, opts)
+    for b, w in zip(rpm, wob):
+        assert growth_rate(scene, b - 1.0, w * 1e3) > 0 > growth_rate(scene, b + 1.0, w * 1e3)
+    assert np.all(np.diff(rpm) > 0)                  # more WOB, more bit negative damping: higher RPM

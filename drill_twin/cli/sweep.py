@@ -49,6 +49,10 @@ def register(subparsers) -> None:
     p.add_argument("--advise", metavar="RPM,WOB",
                    help="also print the advisory setpoint for this current setpoint, e.g. 60,120kN (a bare WOB is in "
                         "the map's WOB unit)")
+    p.add_argument("--linear-boundary", action="store_true",
+                   help="draw the linear stability boundary of steady drilling (eigenvalues of the linear "
+                        "torsional model, drill_twin.verify.torsional_stability) on an operation.rpm x "
+                        "operation.wob map, one root per WOB of the map")
     p.add_argument("--no-plot", action="store_true", help="no heat maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -76,6 +80,25 @@ def prepare(args):
     return raw, specs, points, opts
 
 
+def linear_boundary(raw, table, opts):
+    """(rpm, WOB in the map's unit) of the linear stability boundary at each WOB of an RPM x WOB map."""
+    import numpy as np
+
+    from drill_twin.ensemble.point import point_scene
+    from drill_twin.ensemble.window import RAD_S_TO_RPM, RPM_KEY, WOB_KEY
+    from drill_twin.verify.torsional_stability import stability_boundary_rpm
+
+    if table.keys[:2] != [RPM_KEY, WOB_KEY]:
+        raise InputError(f"--linear-boundary needs a map over {RPM_KEY} then {WOB_KEY}")
+    scene = point_scene(raw, {}, opts)
+    rpm = table.to_si(RPM_KEY) * RAD_S_TO_RPM
+    lo, hi = 20.0, max(float(np.nanmax(rpm)), 300.0)  # lo: inside the velocity-weakening range
+    wobs = np.unique(table.column(WOB_KEY))
+    wob_si = np.unique(table.to_si(WOB_KEY))
+    b = [stability_boundary_rpm(scene, w, lo=lo, hi=hi, tol_rpm=0.5) for w in wob_si]
+    return np.asarray(b), wobs
+
+
 def run(args) -> int:
     from drill_twin.ensemble.runner import run_sweep
     from drill_twin.ensemble.table import load_table, table_rows, write_table
@@ -93,9 +116,10 @@ def run(args) -> int:
     if not args.no_plot:
         from drill_twin.ensemble.heatmap import plot_map
 
+        lin = linear_boundary(raw, table, opts) if args.linear_boundary else None
         for q, suffix in (("severity", "severity"), ("mean_rop_m_h", "rop")):
             png = out.with_name(f"{out.name}_{suffix}.png")
-            plot_map(table, q, str(png), args.threshold)
+            plot_map(table, q, str(png), args.threshold, linear_boundary=lin)
             paths.append(png)
     warm = max(res.warm_up_s) if res.warm_up_s else 0.0
     print(f"sweep: {len(points)} points ({res.ran} run, {res.cached} from the cache, {res.failed} failed) in "

@@ -9,7 +9,10 @@ from drill_twin.ensemble.table import SweepTable
 QUANTITIES = {"severity": "stick-slip severity", "mean_rop_m_h": "mean ROP (m/h)"}
 
 
-def plot_map(table: SweepTable, quantity: str, path: str, threshold: float, title: str = "") -> None:
+def plot_map(table: SweepTable, quantity: str, path: str, threshold: float, title: str = "",
+             linear_boundary=None) -> None:
+    """linear_boundary: optional (rpm values, WOB values in the map's WOB unit) of the linear stability
+    boundary (drill_twin.verify.torsional_stability), drawn dashed over an RPM x WOB map."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -51,6 +54,8 @@ def plot_map(table: SweepTable, quantity: str, path: str, threshold: float, titl
             fin = np.isfinite(sev)
             if fin.sum() >= 4 and np.nanmin(sev) < threshold < np.nanmax(sev):
                 ax.tricontour(x[fin], y[fin], sev[fin], levels=[threshold], colors="k", linewidths=2)
+        if linear_boundary is not None:
+            ax.plot(linear_boundary[0], linear_boundary[1], "r--", lw=2, label="linear stability boundary")
         if (~ok).any():
             ax.plot(x[~ok], y[~ok], "rx", ms=10, label="failed")
         fig.colorbar(m, ax=ax, label=QUANTITIES.get(quantity, quantity))
