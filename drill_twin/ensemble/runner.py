@@ -98,7 +98,7 @@ def run_sweep(raw_scene: dict, specs: list[VarySpec], points: list[dict], opts: 
             res.scheduler = client.scheduler.address
             addrs = list(only_workers or client.scheduler_info()["workers"])
             res.workers = len(addrs)
-            raw_f = client.scatter(raw_scene, broadcast=True, hash=False)  # own key per sweep
+            raw_f = raw_scene  # a few kB: goes with each task (scattered data can be lost with a worker)
             warms = [client.submit(warm_up, raw_f, workers=[a], allow_other_workers=False, pure=False)
                      for a in addrs]
             res.warm_up_s = client.gather(warms)
