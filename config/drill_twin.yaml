@@ -38,4 +38,8 @@
       port: 8765                   # 0: any free port
       host: 127.0.0.1              # this machine only; 0.0.0.0: every interface
       dashboard_port: 0            # HTTP port of the driller's page; 0: no page
+    advisory:                      # advisory setpoints from a what-if map (drill-twin sweep)
+      map_file: ""                 # sweep table over operation.rpm (and operation.wob); empty: off
+      threshold: 0.2               # advise from this stick-slip severity on; map points below it form the window
+      period_s: 5.0                # while in stick-slip, advise again after this much simulation time
     use_sim_time: false            # true with real_time true: step in lockstep with an external /clock

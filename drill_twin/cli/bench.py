@@ -20,6 +20,7 @@ BENCHES: dict[str, str] = {
     "jacobian": "drill_twin.bench.jacobian",
     "soak": "drill_twin.bench.soak",
     "live": "drill_twin.bench.live",
+    "sweep": "drill_twin.bench.sweep",
 }
 
 

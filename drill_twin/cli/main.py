@@ -21,6 +21,7 @@ SUBCOMMAND_MODULES = [
     "drill_twin.cli.ros_msgs",
     "drill_twin.cli.bag",
     "drill_twin.cli.dashboard",
+    "drill_twin.cli.sweep",
 ]
 
 
