@@ -34,9 +34,12 @@ setup(
         "mcap-ros2-support>=0.6.0",
         "rosbags>=0.11.9",
         "cyclonedds>=11.0.1",
+        "lasio>=0.32",
+        "dlisio>=1.0.4",
+        "asyncua>=2.1.0",
     ],
     extras_require={
-        "test": ["pytest>=9.2", "torque-drag==0.1.1", "well-profile==0.8.1", "exudyn>=1.13.6"],
+        "test": ["pytest>=9.2", "torque-drag==0.1.1", "well-profile==0.8.1", "exudyn>=1.13.6", "dliswriter>=1.2.0"],
         "bench": ["exudyn>=1.13.6", "torque-drag==0.1.1", "well-profile==0.8.1"],
     },
     entry_points={

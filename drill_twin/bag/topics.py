@@ -71,6 +71,10 @@ QUANTITIES: dict[str, Quantity] = {
                  ("hook_velocity", "block_velocity")),
         Quantity("rop", "m/s", "rop_m_s", "rate of penetration",
                  ("rop", "rate_of_penetration", "ropa")),
+        Quantity("block_position", "m", None, "block height above the rig floor, positive up (logs: BPOS)",
+                 ("block_position", "block_height", "bpos")),
+        Quantity("standpipe_pressure", "Pa", None, "standpipe (pump) pressure (logs: SPPA)",
+                 ("standpipe_pressure", "spp", "sppa")),
     )
 }
 

@@ -1,10 +1,13 @@
-"""`drill-twin import`: turn a logged rig time series (CSV) into an MCAP bag that `replay` can drive."""
+"""`drill-twin import`: turn a logged rig time series (CSV; LAS and DLIS via cli/log_import.py) into an MCAP
+bag that `replay` can drive."""
 from __future__ import annotations
 
 import argparse
 import sys
 
 from drill_twin.bag import topics as T
+from drill_twin.cli import log_import
+from drill_twin.errors import InputError
 
 EPILOG = f"""\
 Units come from the column names (`bit_torque_nm`, `top_speed_rpm`, `time_s`, `Hookload [klbf]`,
@@ -26,10 +29,11 @@ def register(subparsers) -> None:
         help="convert a CSV time series of rig data into an MCAP bag (units converted to SI)",
         description="Convert logged rig data (CSV, units in column names or given) into a rosbag2-style "
                     "MCAP bag of std_msgs/msg/Float64 topics, ready for `drill-twin replay`.",
-        epilog=EPILOG,
+        epilog=EPILOG + "\n" + log_import.EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("csv", metavar="FILE.csv", help="CSV file: one header row, then one row per time")
+    p.add_argument("csv", metavar="FILE", help="CSV file (one header row, then one row per time), or a "
+                   "time-indexed well log FILE.las / FILE.dlis")
     p.add_argument("--map", action="append", metavar="COLUMN=TOPIC", dest="maps",
                    help="column to topic (/name) or quantity (e.g. bit_rpm); repeat for each column")
     p.add_argument("--out", required=True, metavar="BAG.mcap", help="bag file to write (overwritten)")
@@ -45,10 +49,17 @@ def register(subparsers) -> None:
     p.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd", help="chunk compression")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bar (default: on a terminal, for files over 1 MB)")
+    log_import.add_arguments(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from drill_twin.bag.log_import import is_log_file
+
+    if is_log_file(args.csv):
+        return log_import.run(args)
+    if args.frame is not None:
+        raise InputError("--frame applies to DLIS files only")
     from drill_twin.bag.csv_import import DEFAULT_NULLS, import_csv, parse_assignments
 
     mapping = parse_assignments(args.maps, "--map") or None
