@@ -33,3 +33,12 @@
     frame_id: rig
     stats_file: ""                 # pacing statistics as JSON at shutdown; empty: off
     use_sim_time: false            # true with real_time true: step in lockstep with an external /clock
+    opcua:                         # OPC UA endpoint for rig control systems (drill_twin.opcua); see README
+      url: ""                      # opc.tcp://127.0.0.1:4840 to serve; empty: off
+      allow_remote: false          # a host other than localhost needs this (and security, certificates)
+      security_policies: "None"    # comma-separated: None, Basic256Sha256_Sign, Basic256Sha256_SignAndEncrypt, ...
+      certificate: ""              # server certificate (DER/PEM), needed by every policy but None
+      private_key: ""              # server private key (PEM)
+      trusted_certificates: ""     # comma-separated client certificates admitted (X509 user identity)
+      allow_anonymous: true        # anonymous sessions: honoured on localhost only
+      update_period_s: 0.0         # least time between OPC UA output updates; 0: every frame

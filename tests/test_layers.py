@@ -7,7 +7,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drill_twin"
 # lowest first; a layer may import any layer before it in this list, never one after it
 LAYERS = [
     {"errors"}, {"scene"}, {"well", "string"}, {"physics"}, {"models"}, {"solve"}, {"twin"},
-    {"interfaces"}, {"bag"}, {"ros"}, {"verify", "bench", "cli"},
+    {"interfaces"}, {"bag"}, {"opcua"}, {"ros"}, {"verify", "bench", "cli"},
 ]
 RANK = {name: i for i, group in enumerate(LAYERS) for name in group}
 

@@ -16,6 +16,7 @@ BENCHES: dict[str, str] = {
     "td": "drill_twin.bench.td",
     "ancf": "drill_twin.bench.ancf",
     "node": "drill_twin.bench.node",
+    "opcua": "drill_twin.bench.opcua",
 }
 
 

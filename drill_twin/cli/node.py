@@ -23,6 +23,9 @@ def register(subparsers) -> None:
     p.add_argument("--params", metavar="FILE", help="ROS 2 params file (/drill_twin: ros__parameters: ...)")
     p.add_argument("--duration", type=float, metavar="S",
                    help="stop after S seconds of simulated time (default: run until Ctrl-C / SIGTERM)")
+    p.add_argument("--opcua", metavar="URL", nargs="?", const="opc.tcp://127.0.0.1:4840",
+                   help="also serve an OPC UA endpoint (default URL opc.tcp://127.0.0.1:4840): Objects/Twin/"
+                        "Outputs, Setpoints, Diagnostics; security and certificates: opcua.* parameters")
     p.add_argument("--ros-args", dest="ros_args", nargs=argparse.REMAINDER, metavar="ARG",
                    help="the rest of the command line goes to ROS (-p name:=value, --params-file, -r from:=to)")
     p.set_defaults(func=run)
@@ -44,6 +47,8 @@ def ros_arguments(args) -> list[str]:
         if not args.duration > 0:
             raise InputError(f"--duration {args.duration:g}: must be positive")
         ros += ["-p", f"duration_s:={float(args.duration)!r}"]
+    if args.opcua:
+        ros += ["-p", f"opcua.url:={args.opcua}"]
     ros += extra
     return ["drill-twin-node"] + (["--ros-args", *ros] if ros else [])
 

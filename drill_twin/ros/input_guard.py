@@ -76,26 +76,35 @@ class InputGuard:
         self.events = 0   # bumped on every rejection, clamp and timeout: the node reports WARN promptly
 
     # -- input -----------------------------------------------------------------------------------------
-    def offer(self, name: str, value: float, now_s: float) -> str:
-        """One received setpoint: 'accepted', 'clamped', or the reject reason ('nan', 'inf', 'out_of_limits')."""
+    def check(self, name: str, value: float) -> str:
+        """What `offer` would answer for this value, without taking or counting it (pure; safe to call
+        from another thread, e.g. the OPC UA endpoint answering a client write)."""
         ch = self.channels[name]
         try:
             v = float(value)
         except (TypeError, ValueError):
             v = math.nan
         if math.isnan(v) or math.isinf(v):
-            reason = "nan" if math.isnan(v) else "inf"
-            ch.rejected[reason] += 1
-            ch.last_rejected = v
-            self.events += 1
-            return reason
-        result = "accepted"
+            return "nan" if math.isnan(v) else "inf"
         if not ch.lo <= v <= ch.hi:
-            if self.limit_action == "reject":
-                ch.rejected["out_of_limits"] += 1
-                ch.last_rejected = v
-                self.events += 1
-                return "out_of_limits"
+            return "out_of_limits" if self.limit_action == "reject" else "clamped"
+        return "accepted"
+
+    def offer(self, name: str, value: float, now_s: float) -> str:
+        """One received setpoint: 'accepted', 'clamped', or the reject reason ('nan', 'inf', 'out_of_limits')."""
+        ch = self.channels[name]
+        verdict = self.check(name, value)
+        v = float(value) if verdict in ("accepted", "clamped") else None
+        if verdict in REJECT_REASONS:
+            try:
+                ch.last_rejected = float(value)
+            except (TypeError, ValueError):
+                ch.last_rejected = math.nan
+            ch.rejected[verdict] += 1
+            self.events += 1
+            return verdict
+        result = "accepted"
+        if verdict == "clamped":
             v = min(max(v, ch.lo), ch.hi)
             ch.clamped += 1
             self.events += 1

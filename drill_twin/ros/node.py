@@ -99,6 +99,23 @@ TYPENAMES = {"state": "drill_twin_msgs/msg/DrillState", "stick_slip": "drill_twi
              "diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
 
 
+def _opcua_parameters():
+    D = _descriptor
+    return [
+        ("opcua.url", "", D("OPC UA endpoint opc.tcp://HOST:PORT (e.g. opc.tcp://127.0.0.1:4840); empty: off")),
+        ("opcua.allow_remote", False, D("allow a host other than localhost (then no anonymous sessions)")),
+        ("opcua.security_policies", "None", D("comma-separated: None, Basic256Sha256_SignAndEncrypt, ... "
+                                              "(all but None need opcua.certificate and opcua.private_key)")),
+        ("opcua.certificate", "", D("server certificate (DER or PEM) for the secure policies")),
+        ("opcua.private_key", "", D("server private key (PEM) for the secure policies")),
+        ("opcua.trusted_certificates", "", D("comma-separated client certificates admitted as users "
+                                             "(X509 identity); needed on a remote endpoint")),
+        ("opcua.allow_anonymous", True, D("anonymous sessions, honoured on a localhost endpoint only")),
+        ("opcua.update_period_s", 0.0, D("least time between two OPC UA output updates; 0: every frame",
+                                         lo=0.0, hi=10.0)),
+    ]
+
+
 def resolve_scene_path(path: str) -> Path:
     """A scene path as given (absolute or from the working directory), else inside the installed package
     share (ament) or the source tree."""
@@ -220,6 +237,7 @@ class DrillTwinNode(Node):
                   "rpm": p["safe.rpm"]},
             ramp_time_s=p["safe.ramp_time_s"], limit_action=p["limit_action"])
         self._reapply = False
+        self.opcua = self._start_opcua(p)   # OPC UA endpoint (drill_twin.opcua), None when opcua.url is empty
         self.epoch_ns = 0
         self.duration_ns = int(round(p["duration_s"] * 1e9))
         self.frame_id = p["frame_id"]
@@ -260,6 +278,20 @@ class DrillTwinNode(Node):
             f"{1e3 * self.period_s:g} ms, {'real time' if self.real_time else 'as fast as possible'}"
             f"{' (lockstep with /clock)' if self.lockstep else ''}, overruns: {p['overrun_policy']}, on "
             f"{'rclpy' if HAVE_RCLPY else 'the drill_twin DDS layer (no rclpy)'}")
+
+    def _start_opcua(self, p: dict):
+        """The OPC UA endpoint of opcua.url (its own thread; this loop only hands it values), or None."""
+        if not p["opcua.url"]:
+            return None
+        from drill_twin.opcua import OpcUaEndpoint, config_from_params
+
+        sp = self.twin.setpoints()
+        endpoint = OpcUaEndpoint(config_from_params(p), self.guard, logger=self.get_logger(),
+                                 initial_setpoints={ch: sp.get(key) for ch, key in self._twin_keys.items()})
+        endpoint.start()
+        self.get_logger().info(f"OPC UA endpoint {endpoint.config.url} (security {', '.join(endpoint.config.policies)}"
+                               f"{', anonymous' if endpoint.config.allow_anonymous else ''}): Objects/Twin")
+        return endpoint
 
     def _warm_up_solver(self) -> None:
         """Two throwaway frames (one with a setpoint step), then back to the start: loads the numba caches
@@ -310,6 +342,7 @@ class DrillTwinNode(Node):
             ("snapshot_period_s", 1.0, D("good-state snapshots for solver-failure recovery", lo=0.0, hi=600.0)),
             ("frame_id", DEFAULT_FRAME_ID, D("header.frame_id of state and stick_slip")),
             ("stats_file", "", D("write the pacing statistics as JSON here at shutdown; empty: off")),
+            *_opcua_parameters(),
         ]
         self._params = {}
         for name, default, desc in specs:
@@ -366,6 +399,9 @@ class DrillTwinNode(Node):
         tick = self.pacer.begin_tick()
         t_frame_ns = self.epoch_ns + self.stepper.sim_ns        # stamp of the frame start
         now_in = self._input_clock_ns() * 1e-9
+        if self.opcua is not None:
+            for ch, v in self.opcua.take_setpoints():
+                self.guard.offer(ch, v, now_in)
         changes = self.guard.frame_setpoints(now_in)
         if self._reapply:   # after a restore, the snapshot's inputs are older than what is in effect
             changes = self.guard.values_in_effect() | changes
@@ -411,10 +447,13 @@ class DrillTwinNode(Node):
                           (self.pub_torque, SCALAR_OUTPUTS["surface_torque"]),
                           (self.pub_bit_rpm, SCALAR_OUTPUTS["bit_rpm"])):
             self._publish(pub, Float64(data=float(out[name])), stamp_ns)
-        st = fill(DrillState(), drill_state_fields(out, self.fidelity))
+        fields = drill_state_fields(out, self.fidelity)
+        st = fill(DrillState(), fields)
         st.header.stamp = self._time_msg(stamp_ns)
         st.header.frame_id = self.frame_id
         self._publish(self.pub_state, st, stamp_ns)
+        if self.opcua is not None:
+            self.opcua.publish(fields, stamp_ns, self.guard.values_in_effect())
 
     def _stick_slip(self, stamp_ns: int, due: bool) -> None:
         """Stick-slip indicators every stick_slip_period_s. They cost milliseconds (a window of samples),
@@ -442,10 +481,13 @@ class DrillTwinNode(Node):
             self._indicator_job = self._workers.submit(self.twin.indicators)
 
     def _publish_stick_slip(self, ind, stamp_ns: int) -> None:
-        msg = fill(StickSlip(), stick_slip_fields(ind))
+        fields = stick_slip_fields(ind)
+        msg = fill(StickSlip(), fields)
         msg.header.stamp = self._time_msg(stamp_ns)
         msg.header.frame_id = self.frame_id
         self._publish(self.pub_stick_slip, msg, stamp_ns)
+        if self.opcua is not None:
+            self.opcua.publish_stick_slip(fields, stamp_ns)
 
     def diagnostics(self, stamp_ns: int) -> "DiagnosticArray":
         """Pacing, solver and input status as a DiagnosticArray (levels OK / WARN / ERROR)."""
@@ -519,7 +561,10 @@ class DrillTwinNode(Node):
 
     def _publish_diagnostics(self, stamp_ns: int) -> None:
         self._last_diag_wall = time.monotonic()
-        self._publish(self.pub_diag, self.diagnostics(stamp_ns), stamp_ns)
+        arr = self.diagnostics(stamp_ns)
+        self._publish(self.pub_diag, arr, stamp_ns)
+        if self.opcua is not None:
+            self.opcua.publish_diagnostics(arr)
 
     # -- recording ------------------------------------------------------------------------------------------
     def _open_recording(self, path: str) -> None:
@@ -549,6 +594,8 @@ class DrillTwinNode(Node):
     def close(self) -> None:
         """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
         self._workers.shutdown(wait=True, cancel_futures=True)
+        if getattr(self, "opcua", None) is not None:
+            self.opcua.stop()
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()

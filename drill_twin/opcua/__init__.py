@@ -1,0 +1,8 @@
+"""OPC UA endpoint of the twin (asyncua): outputs, setpoints and diagnostics for rig control systems.
+
+Layer between bag/ and ros/: the node (ros/node.py) starts an OpcUaEndpoint and hands it each frame's
+outputs; the endpoint serves them from its own thread and event loop."""
+from drill_twin.opcua.config import OpcUaConfig, config_from_params
+from drill_twin.opcua.endpoint import OpcUaEndpoint
+
+__all__ = ["OpcUaConfig", "OpcUaEndpoint", "config_from_params"]
