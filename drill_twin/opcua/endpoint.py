@@ -25,6 +25,7 @@ import asyncio
 import collections
 import logging
 import math
+import socket
 import threading
 import time
 from datetime import datetime, timedelta, timezone
@@ -34,6 +35,7 @@ from drill_twin.opcua.config import OpcUaConfig
 from drill_twin.opcua.eu import eu_information
 
 _EPOCH = datetime(1970, 1, 1, tzinfo=timezone.utc)
+APPLICATION_URI = "urn:drill_twin:server"     # the server certificate's URI SAN must be this
 
 # browse name, DrillState field, unit, description
 OUTPUTS = (
@@ -173,9 +175,11 @@ class OpcUaEndpoint:
     def start(self, timeout_s: float = 60.0) -> None:
         """Start the server thread; returns when it listens. ConfigError when it cannot (port in use, bad
         certificate)."""
-        for name, level in (("asyncua", logging.WARNING), ("asyncua.common.instantiate_util", logging.ERROR)):
+        for name, level in (("asyncua", logging.WARNING), ("asyncua.common.instantiate_util", logging.ERROR),
+                            ("asyncua.common.copy_node_util", logging.ERROR)):
             if logging.getLogger(name).level == logging.NOTSET:
                 logging.getLogger(name).setLevel(level)
+        self._check_port()
         self._thread = threading.Thread(target=self._run, name="opcua", daemon=True)
         self._thread.start()
         if not self._ready.wait(timeout_s):
@@ -184,6 +188,17 @@ class OpcUaEndpoint:
             err = self._error
             text = str(err).splitlines()[0] if str(err) else type(err).__name__
             raise ConfigError("opcua.url", f"cannot serve {self.config.url}: {text}")
+
+    def _check_port(self) -> None:
+        """Fail fast (before the seconds asyncua takes to load its address space) when the port is taken."""
+        cfg = self.config
+        try:
+            family, kind, proto, _, addr = socket.getaddrinfo(cfg.host, cfg.port, type=socket.SOCK_STREAM)[0]
+            with socket.socket(family, kind, proto) as s:
+                s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                s.bind(addr)
+        except OSError as exc:
+            raise ConfigError("opcua.url", f"cannot serve {cfg.url}: {exc.strerror or exc}") from None
 
     def stop(self, timeout_s: float = 5.0) -> None:
         """Stop the server and join its thread (idempotent)."""
@@ -240,6 +255,7 @@ class OpcUaEndpoint:
         await server.init()
         server.set_endpoint(cfg.url)
         server.set_server_name("drill_twin digital twin")
+        await server.set_application_uri(APPLICATION_URI)
         server.set_security_policy([getattr(ua.SecurityPolicyType, "NoSecurity" if p == "None" else p)
                                     for p in cfg.policies])
         if cfg.certificate is not None:
@@ -363,7 +379,9 @@ class OpcUaEndpoint:
         ch, name = target
         variant = wv.Value.Value if wv.Value is not None else None
         if variant is None or variant.VariantType != ua.VariantType.Double:
-            return (await one(wv))[0]          # asyncua answers BadTypeMismatch
+            res = (await one(wv))[0]           # asyncua answers BadTypeMismatch
+            await self._count(rejected=not res.is_good())
+            return res
         value = variant.Value
         if len(self._pending) >= self.max_pending:
             await self._count(rejected=True)
