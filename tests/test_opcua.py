@@ -112,6 +112,8 @@ def test_setpoint_writes_follow_the_input_guard(tmp_path):
             assert err.value.code == ua.StatusCodes.BadTypeMismatch
             assert await mv.read_value() == 400.0                         # the last good value stays
             out = c.get_node(ua.NodeId("Twin.Outputs.BitRPM", ns))
+            dv = await out.read_data_value(raise_on_bad_status=False)        # nothing published yet
+            assert dv.StatusCode.value == ua.StatusCodes.BadWaitingForInitialData
             with pytest.raises(ua.UaStatusCodeError):                     # outputs are read-only
                 await out.write_value(ua.Variant(1.0, ua.VariantType.Double))
             rejected = c.get_node(ua.NodeId("Twin.Diagnostics.OpcUaWritesRejected", ns))

@@ -59,6 +59,21 @@ def _pct(x, qs):
     return {f"p{q:g}": float(np.percentile(x, q)) for q in qs}
 
 
+def thread_cpu_s(pid: int) -> dict[str, float]:
+    """CPU seconds (user + system) per OS thread name of a process (Linux /proc), summed by name."""
+    out: dict[str, float] = {}
+    tick = os.sysconf("SC_CLK_TCK")
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            text = (task / "stat").read_text()
+        except OSError:
+            continue
+        comm = text[text.index("(") + 1:text.rindex(")")]
+        fields = text[text.rindex(")") + 2:].split()
+        out[comm] = out.get(comm, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
 def free_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
@@ -103,6 +118,7 @@ async def _client(url: str, proc, duration_s: float, warmup_s: float, setpoint_e
         sub = await client.create_subscription(publish_ms, Handler())
         await sub.subscribe_data_change(outs, queuesize=1, sampling_interval=publish_ms)
         t_sub = time.monotonic()
+        cpu0 = thread_cpu_s(proc.pid)
         sent = []
         k = 0
         next_sp = t_sub + warmup_s
@@ -118,11 +134,13 @@ async def _client(url: str, proc, duration_s: float, warmup_s: float, setpoint_e
             await asyncio.sleep(max(0.0, min(next_sp - time.monotonic(), 0.05)))
         await asyncio.sleep(0.3)
         subscribed_s = time.monotonic() - t_sub
+        cpu1 = thread_cpu_s(proc.pid)
         await sub.delete()
     finally:
         await client.disconnect()
+    cpu = {k: (cpu1.get(k, 0.0) - cpu0.get(k, 0.0)) / subscribed_s for k in cpu1}
     return {"sent": sent, "hv": notes["hv"], "notifications": notes["counts"], "subscribed_s": subscribed_s,
-            "monitored_items": len(outs)}
+            "monitored_items": len(outs), "cpu_share": cpu}
 
 
 def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, setpoint_every_s: float,
@@ -184,6 +202,7 @@ def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, set
         "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
         "warmup_s": warmup_s, "setpoint_every_s": setpoint_every_s, "publish_interval_ms": publish_ms,
         "update_period_s": update_period_s, "monitored_items": c["monitored_items"],
+        "node_cpu_share_by_thread": c["cpu_share"],
         "notifications": c["notifications"], "subscribed_s": c["subscribed_s"],
         "pacing": pace,
         "lateness_subscribed_s": {**_pct(late_s, qs), "max": float(late_s.max()) if late_s.size else float("nan"),
@@ -242,6 +261,10 @@ def markdown(r: dict) -> str:
         f"{ms(lt['p99'])} | {ms(lt['p99.9'])} | {ms(lt['max'])} |",
         f"| write call (round trip of the Write service) | {ms(wc['p50'])} | {ms(wc['p90'])} | {ms(wc['p99'])} | "
         f"{ms(wc['p99.9'])} | |",
+        "",
+        "Node process CPU while subscribed (CPU seconds per second, by OS thread): " + ", ".join(
+            f"{k} {v:.3f}" for k, v in sorted(r["node_cpu_share_by_thread"].items(), key=lambda kv: -kv[1]) if v > 0.001)
+        + " (the `opcua` thread is the endpoint's server; the main thread is the solver loop).",
         "",
         f"Goals: latency p99 <= 100 ms: {yes(g['latency_p99_le_100ms'])}; RTF 1.00 (within {GOAL_RTF_TOL}): "
         f"{yes(g['rtf_held'])}; p99 lateness <= 5 ms with the client subscribed: {yes(g['p99_lateness_le_5ms'])}; "

@@ -107,6 +107,16 @@ def frozen_value_class():
     return _FrozenValue
 
 
+def _name_os_thread(name: bytes) -> None:
+    """Name the OS thread (Linux prctl PR_SET_NAME) so top, perf and `bench opcua` can tell it apart."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).prctl(15, ctypes.c_char_p(name), 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
+
+
 def source_time(stamp_ns: int) -> datetime:
     """OPC UA DateTime of a ROS stamp (ns since 1970, simulation time unless use_sim_time)."""
     return _EPOCH + timedelta(microseconds=int(stamp_ns) // 1000)
@@ -218,6 +228,7 @@ class OpcUaEndpoint:
         return self._thread is not None and self._thread.is_alive() and self._error is None
 
     def _run(self) -> None:
+        _name_os_thread(b"opcua")
         try:
             asyncio.run(self._main())
         except BaseException as exc:  # noqa: BLE001 - reported through start()
@@ -346,6 +357,10 @@ class OpcUaEndpoint:
         for name, desc in ENDPOINT_COUNTERS:
             self.nodes[f"Diagnostics.{name}"] = await plain(diagnostics, "Twin.Diagnostics", name, 0,
                                                             ua.VariantType.UInt64, desc)
+        waiting = ua.DataValue(StatusCode=ua.StatusCode(ua.StatusCodes.BadWaitingForInitialData))
+        for key, node in self.nodes.items():     # no frame yet: say so instead of serving zeros
+            if key.startswith("Outputs.") or (key.startswith("Diagnostics.") and not key.startswith("Diagnostics.OpcUa")):
+                await server.write_attribute_value(node.nodeid, waiting)
         self._guard_writes(server)
         return server
 
