@@ -150,18 +150,21 @@ class OpcUaEndpoint:
         self.nodes: dict[str, object] = {}   # "Outputs.BitRPM" -> Node
 
     # -- solver-loop side: never blocks ----------------------------------------------------------------
+    # publish* only store a reference; flush() wakes the server, which the node calls after its frame so
+    # the server's work falls into the slack before the next deadline rather than into the frame.
     def publish(self, fields: dict, stamp_ns: int, setpoints: dict | None = None) -> None:
         """The frame's DrillState fields (interfaces.twin_messages.drill_state_fields) and its stamp."""
         self._latest = (fields, stamp_ns, setpoints)
-        self._wake()
 
     def publish_stick_slip(self, fields: dict, stamp_ns: int) -> None:
         self._latest_ss = (fields, stamp_ns)
-        self._wake()
 
     def publish_diagnostics(self, arr) -> None:
         """The DiagnosticArray the node just published."""
         self._latest_diag = arr
+
+    def flush(self) -> None:
+        """Wake the server to serve what was published (cheap; coalesced while a wake is pending)."""
         self._wake()
 
     def take_setpoints(self) -> list[tuple[str, float]]:

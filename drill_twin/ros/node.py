@@ -428,6 +428,8 @@ class DrillTwinNode(Node):
         self._stick_slip(stamp_ns, due=out is not None and stamp_ns >= self._next_stick_slip_ns)
         self.pacer.end_tick()
         self._start_indicator_job()   # after the frame: the worker runs in the slack before the next deadline
+        if self.opcua is not None:
+            self.opcua.flush()        # likewise the OPC UA server
 
     # -- publishing -----------------------------------------------------------------------------------------
     @staticmethod
