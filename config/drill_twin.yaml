@@ -42,3 +42,4 @@
       trusted_certificates: ""     # comma-separated client certificates admitted (X509 user identity)
       allow_anonymous: true        # anonymous sessions: honoured on localhost only
       update_period_s: 0.0         # least time between OPC UA output updates; 0: every frame
+      isolation: process           # process: server in a child process (no GIL shared with the loop) | thread

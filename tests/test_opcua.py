@@ -306,7 +306,10 @@ async def _node_scenario(url, proc, log_path):
         class Handler:
             def datachange_notification(self, node, val, data):
                 dv = data.monitored_item.Value
-                r["notes"].append((time.monotonic(), val, dv.SourceTimestamp))
+                if dv.StatusCode is None or dv.StatusCode.is_good():   # before the first frame: Bad, no stamp
+                    r["notes"].append((time.monotonic(), val, dv.SourceTimestamp))
+                else:
+                    r["waiting"] = r.get("waiting", 0) + 1
 
         sub = await c.create_subscription(100, Handler())                 # 10 Hz
         await sub.subscribe_data_change(bit, queuesize=1, sampling_interval=100)

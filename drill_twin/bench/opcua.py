@@ -48,6 +48,8 @@ def add_arguments(parser) -> None:
                         help="period of the hook-velocity writes used for the latency (default 0.5)")
     parser.add_argument("--publish-ms", type=float, default=20.0, metavar="MS",
                         help="publishing interval of the client's subscription (default 20 ms)")
+    parser.add_argument("--isolation", choices=("process", "thread"), default="process",
+                        help="the node's opcua.isolation (default process)")
     parser.add_argument("--update-period", type=float, default=0.0, metavar="S",
                         help="the node's opcua.update_period_s (default 0: every frame)")
 
@@ -59,18 +61,24 @@ def _pct(x, qs):
     return {f"p{q:g}": float(np.percentile(x, q)) for q in qs}
 
 
-def thread_cpu_s(pid: int) -> dict[str, float]:
-    """CPU seconds (user + system) per OS thread name of a process (Linux /proc), summed by name."""
+def thread_cpu_s(pid: int, prefix: str = "") -> dict[str, float]:
+    """CPU seconds (user + system) per OS thread name of a process and its children (Linux /proc),
+    summed by name; a child's threads are named `child <name>`."""
     out: dict[str, float] = {}
     tick = os.sysconf("SC_CLK_TCK")
+    children = []
     for task in Path(f"/proc/{pid}/task").glob("*"):
         try:
             text = (task / "stat").read_text()
+            children += (task / "children").read_text().split()
         except OSError:
             continue
-        comm = text[text.index("(") + 1:text.rindex(")")]
+        comm = prefix + text[text.index("(") + 1:text.rindex(")")]
         fields = text[text.rindex(")") + 2:].split()
         out[comm] = out.get(comm, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+    for child in children:
+        for k, v in thread_cpu_s(int(child), "child ").items():
+            out[k] = out.get(k, 0.0) + v
     return out
 
 
@@ -144,7 +152,7 @@ async def _client(url: str, proc, duration_s: float, warmup_s: float, setpoint_e
 
 
 def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, setpoint_every_s: float,
-            publish_ms: float, update_period_s: float, out: Path) -> dict:
+            publish_ms: float, update_period_s: float, out: Path, isolation: str = "process") -> dict:
     from drill_twin.ros.node import resolve_scene_path
     from drill_twin.scene import load_scene
 
@@ -164,7 +172,8 @@ def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, set
            "-p", f"scene_file:={scene_path.resolve()}", "-p", f"step_period_s:={float(period_s)!r}",
            "-p", f"warmup_s:={float(warmup_s)!r}", "-p", f"stats_window_s:={float(duration_s + 600.0)!r}",
            "-p", "setpoint_timeout_s:=0.0", "-p", f"stats_file:={stats_path.resolve()}",
-           "-p", f"opcua.url:={url}", "-p", f"opcua.update_period_s:={float(update_period_s)!r}"]
+           "-p", f"opcua.url:={url}", "-p", f"opcua.update_period_s:={float(update_period_s)!r}",
+           "-p", f"opcua.isolation:={isolation}"]
     load_before = os.getloadavg()
     log_path = out / "opcua_node.log"
     with open(log_path, "w") as log:
@@ -201,7 +210,7 @@ def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, set
     r = {
         "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
         "warmup_s": warmup_s, "setpoint_every_s": setpoint_every_s, "publish_interval_ms": publish_ms,
-        "update_period_s": update_period_s, "monitored_items": c["monitored_items"],
+        "update_period_s": update_period_s, "isolation": isolation, "monitored_items": c["monitored_items"],
         "node_cpu_share_by_thread": c["cpu_share"],
         "notifications": c["notifications"], "subscribed_s": c["subscribed_s"],
         "pacing": pace,
@@ -243,7 +252,8 @@ def markdown(r: dict) -> str:
         f"{r['publish_interval_ms']:g} ms, queue size 1) for {r['subscribed_s']:.1f} s; {r['notifications']} "
         f"data-change notifications. Every {r['setpoint_every_s']:g} s the client writes Twin/Setpoints/HookVelocity "
         f"({lt['writes']} writes); latency = write call start to the notification of Twin/Outputs/HookVelocity "
-        f"with the new value. Node opcua.update_period_s {r['update_period_s']:g}.",
+        f"with the new value. Node opcua.update_period_s {r['update_period_s']:g}, opcua.isolation "
+        f"{r.get('isolation', 'thread')}.",
         "",
         "| | value |",
         "|---|---:|",
@@ -264,7 +274,8 @@ def markdown(r: dict) -> str:
         "",
         "Node process CPU while subscribed (CPU seconds per second, by OS thread): " + ", ".join(
             f"{k} {v:.3f}" for k, v in sorted(r["node_cpu_share_by_thread"].items(), key=lambda kv: -kv[1]) if v > 0.001)
-        + " (the `opcua` thread is the endpoint's server; the main thread is the solver loop).",
+        + " (`opcua` is the endpoint's server thread, in the node or in its child process; `opcua-send` hands "
+        "frames to the child; the node's main thread `python` is the solver loop).",
         "",
         f"Goals: latency p99 <= 100 ms: {yes(g['latency_p99_le_100ms'])}; RTF 1.00 (within {GOAL_RTF_TOL}): "
         f"{yes(g['rtf_held'])}; p99 lateness <= 5 ms with the client subscribed: {yes(g['p99_lateness_le_5ms'])}; "
@@ -272,7 +283,8 @@ def markdown(r: dict) -> str:
         "",
         f"Machine: {m['system']}, Python {m['python']}; load average before {m['load_average_before'][0]:.2f}, "
         f"after {m['load_average_after'][0]:.2f} (other work on the machine shows up as lateness).",
-        f"Reproduce: `drill-twin bench opcua --duration {r['duration_s']:g} --publish-ms {r['publish_interval_ms']:g}`",
+        f"Reproduce: `drill-twin bench opcua --duration {r['duration_s']:g} --publish-ms {r['publish_interval_ms']:g} "
+        f"--isolation {r.get('isolation', 'thread')}`",
         "",
     ]
     return "\n".join(lines)
@@ -315,6 +327,6 @@ def run(args) -> int:
         raise InputError(f"--duration {args.duration:g} must exceed --warmup {args.warmup:g}")
     out = output_folder(args.out)
     r = measure(args.scene, args.duration, args.period, args.warmup, args.setpoint_every, args.publish_ms,
-                args.update_period, out)
+                args.update_period, out, args.isolation)
     write_report(out, NAME, r, markdown, plot)
     return 0

@@ -4,5 +4,12 @@ Layer between bag/ and ros/: the node (ros/node.py) starts an OpcUaEndpoint and 
 outputs; the endpoint serves them from its own thread and event loop."""
 from drill_twin.opcua.config import OpcUaConfig, config_from_params
 from drill_twin.opcua.endpoint import OpcUaEndpoint
+from drill_twin.opcua.process import OpcUaProcess
 
-__all__ = ["OpcUaConfig", "OpcUaEndpoint", "config_from_params"]
+
+def endpoint_for(config, guard, **kw):
+    """OpcUaProcess (isolation process) or OpcUaEndpoint (thread) for the config; not started."""
+    return (OpcUaProcess if config.isolation == "process" else OpcUaEndpoint)(config, guard, **kw)
+
+
+__all__ = ["OpcUaConfig", "OpcUaEndpoint", "OpcUaProcess", "config_from_params", "endpoint_for"]

@@ -21,6 +21,7 @@ POLICIES = ("None", "Basic256Sha256_Sign", "Basic256Sha256_SignAndEncrypt", "Aes
             "Aes128Sha256RsaOaep_SignAndEncrypt", "Aes256Sha256RsaPss_Sign", "Aes256Sha256RsaPss_SignAndEncrypt")
 DEFAULT_URL = "opc.tcp://127.0.0.1:4840"
 NAMESPACE_URI = "urn:drill_twin:twin"
+ISOLATIONS = ("process", "thread")
 
 
 @dataclass
@@ -35,6 +36,7 @@ class OpcUaConfig:
     trusted_certificates: list[Path] = field(default_factory=list)
     allow_anonymous: bool = True       # effective: True only on a loopback endpoint
     update_period_s: float = 0.0       # least time between two output updates; 0: every frame
+    isolation: str = "process"         # process: server in a child process; thread: in the node's process
     namespace: str = NAMESPACE_URI
 
 
@@ -53,7 +55,7 @@ def _split(text: str) -> list[str]:
 
 def parse_config(url: str, *, allow_remote: bool = False, security_policies: str = "None", certificate: str = "",
                  private_key: str = "", trusted_certificates: str = "", allow_anonymous: bool = True,
-                 update_period_s: float = 0.0) -> OpcUaConfig:
+                 update_period_s: float = 0.0, isolation: str = "process") -> OpcUaConfig:
     """Check the endpoint settings; ConfigError (opcua.<name>: problem) for anything that cannot be served."""
     u = urlparse(url.strip())
     if u.scheme != "opc.tcp" or not u.hostname:
@@ -91,12 +93,14 @@ def parse_config(url: str, *, allow_remote: bool = False, security_policies: str
     if not loopback and not trusted:
         raise ConfigError("opcua.trusted_certificates", "a remote endpoint admits no anonymous session: list "
                                                         "the client certificates allowed to connect")
+    if isolation not in ISOLATIONS:
+        raise ConfigError("opcua.isolation", f"{isolation!r} is not one of {', '.join(ISOLATIONS)}")
     if not update_period_s >= 0:
         raise ConfigError("opcua.update_period_s", f"{update_period_s!r}: must be >= 0")
     return OpcUaConfig(url=f"opc.tcp://{host if ':' not in host else f'[{host}]'}:{port}", host=host, port=port,
                        loopback=loopback, policies=policies, certificate=cert, private_key=key,
                        trusted_certificates=trusted, allow_anonymous=bool(allow_anonymous) and loopback,
-                       update_period_s=float(update_period_s))
+                       update_period_s=float(update_period_s), isolation=isolation)
 
 
 def config_from_params(p: dict) -> OpcUaConfig:
@@ -104,4 +108,5 @@ def config_from_params(p: dict) -> OpcUaConfig:
     return parse_config(p["opcua.url"], allow_remote=p["opcua.allow_remote"],
                         security_policies=p["opcua.security_policies"], certificate=p["opcua.certificate"],
                         private_key=p["opcua.private_key"], trusted_certificates=p["opcua.trusted_certificates"],
-                        allow_anonymous=p["opcua.allow_anonymous"], update_period_s=p["opcua.update_period_s"])
+                        allow_anonymous=p["opcua.allow_anonymous"], update_period_s=p["opcua.update_period_s"],
+                        isolation=p["opcua.isolation"])

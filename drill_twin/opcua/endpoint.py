@@ -107,6 +107,14 @@ def frozen_value_class():
     return _FrozenValue
 
 
+def diagnostics_summary(arr) -> tuple[int, dict]:
+    """(stamp ns, {status: (message, {key: value text})}) of a DiagnosticArray, status = the name after
+    'drill_twin: ' (pacing, solver, inputs); plain data, so it can cross to another process."""
+    by_status = {st.name.split(": ", 1)[-1]: (st.message, {kv.key: kv.value for kv in st.values})
+                 for st in arr.status}
+    return arr.header.stamp.sec * 1_000_000_000 + arr.header.stamp.nanosec, by_status
+
+
 def _name_os_thread(name: bytes) -> None:
     """Name the OS thread (Linux prctl PR_SET_NAME) so top, perf and `bench opcua` can tell it apart."""
     try:
@@ -126,12 +134,13 @@ class OpcUaEndpoint:
     """asyncua server thread. `guard` is the node's InputGuard, used read-only here (`check`, limits)."""
 
     def __init__(self, config: OpcUaConfig, guard, *, initial_setpoints: dict | None = None, logger=None,
-                 max_pending: int = 64):
+                 max_pending: int = 64, on_write=None):
         self.config = config
         self.guard = guard
         self.initial_setpoints = dict(initial_setpoints or {})
         self.log = logger
         self.max_pending = int(max_pending)
+        self.on_write = on_write       # on_write(channel, value) instead of the queue (process mode)
         self._pending: collections.deque = collections.deque()
         self._latest = None            # (fields, stamp_ns, setpoints in effect)
         self._latest_ss = None         # (fields, stamp_ns)
@@ -160,8 +169,8 @@ class OpcUaEndpoint:
         self._latest_ss = (fields, stamp_ns)
 
     def publish_diagnostics(self, arr) -> None:
-        """The DiagnosticArray the node just published."""
-        self._latest_diag = arr
+        """The DiagnosticArray the node just published (or its diagnostics_summary)."""
+        self._latest_diag = arr if isinstance(arr, tuple) else diagnostics_summary(arr)
 
     def flush(self) -> None:
         """Wake the server to serve what was published (cheap; coalesced while a wake is pending)."""
@@ -406,7 +415,7 @@ class OpcUaEndpoint:
             return ua.StatusCode(ua.StatusCodes.BadResourceUnavailable)
         verdict = self.guard.check(ch, value)
         if verdict not in ("accepted", "clamped"):
-            self._pending.append((ch, float(value)))      # the guard counts it as it counts a ROS setpoint
+            self._hand_over(ch, float(value))      # the guard counts it as it counts a ROS setpoint
             await self._count(rejected=True)
             if self.log is not None:
                 c = self.guard.channels[ch]
@@ -425,9 +434,15 @@ class OpcUaEndpoint:
         if not res.is_good():
             await self._count(rejected=True)
             return res
-        self._pending.append((ch, float(value)))
+        self._hand_over(ch, float(value))
         await self._count(rejected=False)
         return ua.StatusCode(ua.StatusCodes.GoodClamped) if verdict == "clamped" else res
+
+    def _hand_over(self, ch: str, value: float) -> None:
+        if self.on_write is not None:
+            self.on_write(ch, value)
+        else:
+            self._pending.append((ch, value))
 
     async def _count(self, rejected: bool) -> None:
         from asyncua import ua
@@ -504,11 +519,9 @@ class OpcUaEndpoint:
     async def _write_diagnostics(arr, diag_ids, write, Double, UInt64, String) -> None:
         from asyncua import ua
 
-        by_status = {}
-        for st in arr.status:
-            by_status[st.name.split(": ", 1)[-1]] = (st.message, {kv.key: kv.value for kv in st.values})
+        stamp_ns, by_status = arr
         DataValue = frozen_value_class()
-        src = source_time(arr.header.stamp.sec * 1_000_000_000 + arr.header.stamp.nanosec)
+        src = source_time(stamp_ns)
         now = datetime.now(timezone.utc)
         for nodeid, status, key, kind in diag_ids:
             if status not in by_status:

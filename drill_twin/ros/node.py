@@ -113,6 +113,9 @@ def _opcua_parameters():
         ("opcua.allow_anonymous", True, D("anonymous sessions, honoured on a localhost endpoint only")),
         ("opcua.update_period_s", 0.0, D("least time between two OPC UA output updates; 0: every frame",
                                          lo=0.0, hi=10.0)),
+        ("opcua.isolation", "process", D("where the OPC UA server runs: process (a child process, no GIL "
+                                         "shared with the solver loop) or thread (in this process)",
+                                         constraints="process | thread")),
     ]
 
 
@@ -283,14 +286,15 @@ class DrillTwinNode(Node):
         """The OPC UA endpoint of opcua.url (its own thread; this loop only hands it values), or None."""
         if not p["opcua.url"]:
             return None
-        from drill_twin.opcua import OpcUaEndpoint, config_from_params
+        from drill_twin.opcua import config_from_params, endpoint_for
 
         sp = self.twin.setpoints()
-        endpoint = OpcUaEndpoint(config_from_params(p), self.guard, logger=self.get_logger(),
-                                 initial_setpoints={ch: sp.get(key) for ch, key in self._twin_keys.items()})
+        endpoint = endpoint_for(config_from_params(p), self.guard, logger=self.get_logger(),
+                                initial_setpoints={ch: sp.get(key) for ch, key in self._twin_keys.items()})
         endpoint.start()
         self.get_logger().info(f"OPC UA endpoint {endpoint.config.url} (security {', '.join(endpoint.config.policies)}"
-                               f"{', anonymous' if endpoint.config.allow_anonymous else ''}): Objects/Twin")
+                               f"{', anonymous' if endpoint.config.allow_anonymous else ''}, in a "
+                               f"{endpoint.config.isolation}): Objects/Twin")
         return endpoint
 
     def _warm_up_solver(self) -> None:
