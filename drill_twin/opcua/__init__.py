@@ -1,7 +1,8 @@
 """OPC UA endpoint of the twin (asyncua): outputs, setpoints and diagnostics for rig control systems.
 
-Layer between bag/ and ros/: the node (ros/node.py) starts an OpcUaEndpoint and hands it each frame's
-outputs; the endpoint serves them from its own thread and event loop."""
+Layer between bag/ and ros/: the node (ros/node.py) starts an endpoint (endpoint_for: OpcUaProcess, a
+child process, or OpcUaEndpoint, a thread of the node) and hands it each frame's outputs; the server runs
+in its own event loop and never holds up the solver loop."""
 from drill_twin.opcua.config import OpcUaConfig, config_from_params
 from drill_twin.opcua.endpoint import OpcUaEndpoint
 from drill_twin.opcua.process import OpcUaProcess

@@ -33,8 +33,13 @@ class _StderrLog:
 
 
 def _child_main(config, guard, initial, down, up) -> None:
-    """Child process: the endpoint, fed from `down`, client writes sent up."""
+    """Child process: the endpoint, fed from `down`, client writes sent up. Ctrl-C in a terminal reaches
+    the whole process group: the child ignores it and stops when the node says so or goes away."""
+    import signal
+
     from drill_twin.opcua.endpoint import OpcUaEndpoint
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     lock = threading.Lock()
 
