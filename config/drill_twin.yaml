@@ -43,3 +43,13 @@
       threshold: 0.2               # advise from this stick-slip severity on; map points below it form the window
       period_s: 5.0                # while in stick-slip, advise again after this much simulation time
     use_sim_time: false            # true with real_time true: step in lockstep with an external /clock
+    opcua:                         # OPC UA endpoint for rig control systems (drill_twin.opcua); see README
+      url: ""                      # opc.tcp://127.0.0.1:4840 to serve; empty: off
+      allow_remote: false          # a host other than localhost needs this (and security, certificates)
+      security_policies: "None"    # comma-separated: None, Basic256Sha256_Sign, Basic256Sha256_SignAndEncrypt, ...
+      certificate: ""              # server certificate (DER/PEM), needed by every policy but None
+      private_key: ""              # server private key (PEM)
+      trusted_certificates: ""     # comma-separated client certificates admitted (X509 user identity)
+      allow_anonymous: true        # anonymous sessions: honoured on localhost only
+      update_period_s: 0.0         # least time between OPC UA output updates; 0: every frame
+      isolation: process           # process: server in a child process (no GIL shared with the loop) | thread

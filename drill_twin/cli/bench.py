@@ -21,6 +21,7 @@ BENCHES: dict[str, str] = {
     "soak": "drill_twin.bench.soak",
     "live": "drill_twin.bench.live",
     "sweep": "drill_twin.bench.sweep",
+    "opcua": "drill_twin.bench.opcua",
 }
 
 

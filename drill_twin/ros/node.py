@@ -80,6 +80,26 @@ TYPENAMES = {"state": "drill_twin_msgs/msg/DrillState", "stick_slip": "drill_twi
              "diagnostics": "diagnostic_msgs/msg/DiagnosticArray"}
 
 
+def _opcua_parameters():
+    D = _descriptor
+    return [
+        ("opcua.url", "", D("OPC UA endpoint opc.tcp://HOST:PORT (e.g. opc.tcp://127.0.0.1:4840); empty: off")),
+        ("opcua.allow_remote", False, D("allow a host other than localhost (then no anonymous sessions)")),
+        ("opcua.security_policies", "None", D("comma-separated: None, Basic256Sha256_SignAndEncrypt, ... "
+                                              "(all but None need opcua.certificate and opcua.private_key)")),
+        ("opcua.certificate", "", D("server certificate (DER or PEM) for the secure policies")),
+        ("opcua.private_key", "", D("server private key (PEM) for the secure policies")),
+        ("opcua.trusted_certificates", "", D("comma-separated client certificates admitted as users "
+                                             "(X509 identity); needed on a remote endpoint")),
+        ("opcua.allow_anonymous", True, D("anonymous sessions, honoured on a localhost endpoint only")),
+        ("opcua.update_period_s", 0.0, D("least time between two OPC UA output updates; 0: every frame",
+                                         lo=0.0, hi=10.0)),
+        ("opcua.isolation", "process", D("where the OPC UA server runs: process (a child process, no GIL "
+                                         "shared with the solver loop) or thread (in this process)",
+                                         constraints="process | thread")),
+    ]
+
+
 def resolve_scene_path(path: str) -> Path:
     """A scene path as given (absolute or from the working directory), else inside the installed package
     share (ament) or the source tree."""
@@ -207,6 +227,7 @@ class DrillTwinNode(Node):
                   "rpm": p["safe.rpm"]},
             ramp_time_s=p["safe.ramp_time_s"], limit_action=p["limit_action"])
         self._reapply = False
+        self.opcua = self._start_opcua(p)   # OPC UA endpoint (drill_twin.opcua), None when opcua.url is empty
         self.epoch_ns = 0
         self.duration_ns = int(round(p["duration_s"] * 1e9))
         self.frame_id = p["frame_id"]
@@ -263,6 +284,21 @@ class DrillTwinNode(Node):
         if middleware.WARNING:
             self.get_logger().warning(middleware.WARNING)
 
+    def _start_opcua(self, p: dict):
+        """The OPC UA endpoint of opcua.url (its own thread; this loop only hands it values), or None."""
+        if not p["opcua.url"]:
+            return None
+        from drill_twin.opcua import config_from_params, endpoint_for
+
+        sp = self.twin.setpoints()
+        endpoint = endpoint_for(config_from_params(p), self.guard, logger=self.get_logger(),
+                                initial_setpoints={ch: sp.get(key) for ch, key in self._twin_keys.items()})
+        endpoint.start()
+        self.get_logger().info(f"OPC UA endpoint {endpoint.config.url} (security {', '.join(endpoint.config.policies)}"
+                               f"{', anonymous' if endpoint.config.allow_anonymous else ''}, in a "
+                               f"{endpoint.config.isolation}): Objects/Twin")
+        return endpoint
+
     def _warm_up_solver(self) -> None:
         """Two throwaway frames (one with a setpoint step), then back to the start: loads the numba caches
         and first Jacobians before the first deadline. The restored twin steps bit for bit like a fresh one."""
@@ -318,6 +354,7 @@ class DrillTwinNode(Node):
             ("live.port", 8765, D("port of the live view's WebSocket (0: any free port)", ilo=0, ihi=65535)),
             ("live.host", "127.0.0.1", D("address the live view listens on (0.0.0.0: every interface)")),
             ("live.dashboard_port", 0, D("HTTP port of the driller's page (0: no page)", ilo=0, ihi=65535)),
+            *_opcua_parameters(),
         ]
         self._params = {}
         for name, default, desc in specs:
@@ -377,6 +414,9 @@ class DrillTwinNode(Node):
         tick = self.pacer.begin_tick()
         t_frame_ns = self.epoch_ns + self.stepper.sim_ns        # stamp of the frame start
         now_in = self._input_clock_ns() * 1e-9
+        if self.opcua is not None:
+            for ch, v in self.opcua.take_setpoints():
+                self.guard.offer(ch, v, now_in)
         changes = self.guard.frame_setpoints(now_in)
         if self._reapply:   # after a restore, the snapshot's inputs are older than what is in effect
             changes = self.guard.values_in_effect() | changes
@@ -409,6 +449,8 @@ class DrillTwinNode(Node):
         self._stick_slip(stamp_ns, due=out is not None and stamp_ns >= self._next_stick_slip_ns)
         self.pacer.end_tick()
         self._start_indicator_job()   # after the frame: the worker runs in the slack before the next deadline
+        if self.opcua is not None:
+            self.opcua.flush()        # likewise the OPC UA server
 
     # -- publishing -----------------------------------------------------------------------------------------
     @staticmethod
@@ -430,10 +472,13 @@ class DrillTwinNode(Node):
                           (self.pub_torque, SCALAR_OUTPUTS["surface_torque"]),
                           (self.pub_bit_rpm, SCALAR_OUTPUTS["bit_rpm"])):
             self._publish(pub, Float64(data=float(out[name])), stamp_ns)
-        st = fill(DrillState(), drill_state_fields(out, self.fidelity))
+        fields = drill_state_fields(out, self.fidelity)
+        st = fill(DrillState(), fields)
         st.header.stamp = self._time_msg(stamp_ns)
         st.header.frame_id = self.frame_id
         self._publish(self.pub_state, st, stamp_ns)
+        if self.opcua is not None:
+            self.opcua.publish(fields, stamp_ns, self.guard.values_in_effect())
 
     def _stick_slip(self, stamp_ns: int, due: bool) -> None:
         """Stick-slip indicators every stick_slip_period_s. They cost milliseconds (a window of samples),
@@ -461,13 +506,16 @@ class DrillTwinNode(Node):
             self._indicator_job = self._workers.submit(self.twin.indicators)
 
     def _publish_stick_slip(self, ind, stamp_ns: int) -> None:
-        msg = fill(StickSlip(), stick_slip_fields(ind))
+        fields = stick_slip_fields(ind)
+        msg = fill(StickSlip(), fields)
         msg.header.stamp = self._time_msg(stamp_ns)
         msg.header.frame_id = self.frame_id
         self._publish(self.pub_stick_slip, msg, stamp_ns)
         if self.advisory.enabled and self._last_output is not None:
             self.advisory.on_stick_slip(ind, stamp_ns, self.twin.setpoints()["rpm_setpoint"],
                                         self._last_output["wob_n"], self._publish)
+        if self.opcua is not None:
+            self.opcua.publish_stick_slip(fields, stamp_ns)
 
     def diagnostics(self, stamp_ns: int) -> "DiagnosticArray":
         """Pacing, solver and input status as a DiagnosticArray (levels OK / WARN / ERROR)."""
@@ -576,7 +624,10 @@ class DrillTwinNode(Node):
 
     def _publish_diagnostics(self, stamp_ns: int) -> None:
         self._last_diag_wall = time.monotonic()
-        self._publish(self.pub_diag, self.diagnostics(stamp_ns), stamp_ns)
+        arr = self.diagnostics(stamp_ns)
+        self._publish(self.pub_diag, arr, stamp_ns)
+        if self.opcua is not None:
+            self.opcua.publish_diagnostics(arr)
 
     # -- live view ------------------------------------------------------------------------------------------
     def _open_live(self, p: dict) -> None:
@@ -647,6 +698,8 @@ class DrillTwinNode(Node):
         if self.live is not None:
             live, self.live = self.live, None
             live.close()
+        if getattr(self, "opcua", None) is not None:
+            self.opcua.stop()
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()
