@@ -165,9 +165,18 @@ def test_every_rule_has_a_reason_and_a_level():
         assert r.level in ("error", "warning") and len(r.reason) > 10
 
 
+# Calibrated scenes carry fitted, effective parameters (a lumped test rig: the calibrated shaft's G and the
+# disc's density stand for compliances and inertias the model does not have); they may warn, nothing else.
+CALIBRATED_MAY_WARN = {"material_moduli"}
+
+
 def test_shipped_scenes_are_plausible():
     for p in sorted((ROOT / "config" / "scenes").glob("*.yaml")):
-        assert load_scene(p, strict=True).warnings == ()
+        if "calibrated" in p.stem:
+            rules = {w.rule for w in load_scene(p).warnings}
+            assert rules <= CALIBRATED_MAY_WARN, (p.name, rules)
+        else:
+            assert load_scene(p, strict=True).warnings == (), p.name
 
 
 def test_scene_json_lists_warnings_and_strict_cli_refuses(tmp_path, capsys):
