@@ -124,5 +124,8 @@ def test_use_sim_time_follows_the_clock_rclpy_publishes(middleware_env, tmp_path
     assert len(stamps) > 40, (len(stamps), log)
     assert stamps[0] > 100 * 10**9 and stamps[-1] <= out["clock_sent"][-1]     # ROS time, never ahead of /clock
     assert np.all(np.diff(stamps) > 0) and np.mean(np.diff(stamps) == 10_000_000) > 0.9
-    # the probe's clock runs at half real time: the node advanced as far as the clock did
-    assert (stamps[-1] - stamps[0]) * 1e-9 == pytest.approx((out["clock_sent"][-1] - stamps[0]) * 1e-9, abs=0.1)
+    # the probe's clock runs at half real time (3 s of wall time, ~1.5 s of clock): the node advanced as far
+    # as the clock did, not as far as the wall clock (0.3 s of slack: on a loaded 2-core machine the node and
+    # the probe each lag a few tenths of a second; following the wall clock would be 1.5 s off)
+    sim_span = (stamps[-1] - stamps[0]) * 1e-9
+    assert sim_span == pytest.approx((out["clock_sent"][-1] - stamps[0]) * 1e-9, abs=0.3) and sim_span < 2.0
