@@ -600,8 +600,6 @@ class DrillTwinNode(Node):
     def close(self) -> None:
         """Stop the indicator worker, close the recording and write the stats file (idempotent)."""
         self._workers.shutdown(wait=True, cancel_futures=True)
-        if getattr(self, "opcua", None) is not None:
-            self.opcua.stop()
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()
@@ -626,6 +624,9 @@ class DrillTwinNode(Node):
                     "frames_published": self._frames_published}
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             Path(path).write_text(json.dumps(data, allow_nan=True) + "\n")
+        if getattr(self, "opcua", None) is not None:   # after the pacing summary: its stop takes a while
+            self.opcua.stop()
+            self.opcua = None
 
     def destroy_node(self):
         self.close()
