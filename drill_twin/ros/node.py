@@ -698,8 +698,6 @@ class DrillTwinNode(Node):
         if self.live is not None:
             live, self.live = self.live, None
             live.close()
-        if getattr(self, "opcua", None) is not None:
-            self.opcua.stop()
         if self._last_output is not None and not self._closed_summary:
             self._closed_summary = True
             pace, out, inputs = self.pacer.summary(), self._last_output, self.guard.totals()
@@ -724,6 +722,9 @@ class DrillTwinNode(Node):
                     "frames_published": self._frames_published}
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             Path(path).write_text(json.dumps(data, allow_nan=True) + "\n")
+        if getattr(self, "opcua", None) is not None:   # after the pacing summary: its stop takes a while
+            self.opcua.stop()
+            self.opcua = None
 
     def request_stop(self) -> None:
         """Ask the paced loop to end after the current frame (safe from a signal handler)."""
