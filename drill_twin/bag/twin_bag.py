@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping, Sequence
 
-import numpy as np
 
 from drill_twin.bag import topics as T
 from drill_twin.bag.scene_params import build_scene, load_raw_scene, set_param
