@@ -88,6 +88,7 @@ def _clean(x):
         return [_clean(v) for v in x]
     return x
 
+
 def prepare(bag: str | Path | BagReader, scene: str | Path | Mapping, opts: ReplayOptions) -> tuple:
     """(reader, drive signals, reference signals) of a bag for replays of a scene with these options."""
     reader = bag if isinstance(bag, BagReader) else open_replay_bag(bag, opts.allow_truncated)

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping, Sequence
 
-
 from drill_twin.bag import topics as T
 from drill_twin.bag.scene_params import build_scene, load_raw_scene, set_param
 from drill_twin.bag.signals import CMD_SURFACE_RPM_TOPIC, CMD_WOB_TOPIC, MODE_OF_SETPOINT
+
 
 class TwinBagWriter:
     """Record a twin run as a rosbag2 MCAP with the node's topics: the commands applied
