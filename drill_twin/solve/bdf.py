@@ -53,13 +53,95 @@ def band_pattern(n: int, lband: int, uband: int):
     return pattern, take
 
 
-class BDFIntegrator:
+class IncrementalSundials:
+    """The stepping shared by BDFIntegrator (CVODE or IDA on y' - f) and ResidualBDF (IDA on F(t, y, y')):
+    step counting through a root function, solver-statistics bookkeeping across re-initialisations,
+    advance/advance_to and stats. A subclass builds `self._solver`, calls `_reset_counts()` first and
+    `_bank_counts()` / `_initialised(res, t)` around each `init_step`, and takes an accepted step's
+    result in `_accept(res)`; `solver_name` names it in error messages."""
+
+    solver_name = "SUNDIALS"
+
+    def _reset_counts(self):
+        self._steps = 0
+        self.n_reinit = 0
+        self.n_advance = 0
+        self._nfev_base = 0
+        self._njev_base = 0
+        self._last = None
+
+    def _step_counter(self, residual: bool):
+        """A root function that counts internal steps (it is evaluated once at the end of every successful
+        internal step, and once at each output time); IDA's takes y' too."""
+        if residual:
+            def counter(t, y, yp, events):
+                self._steps += 1
+                events[0] = 1.0
+        else:
+            def counter(t, y, events):
+                self._steps += 1
+                events[0] = 1.0
+        counter.terminal = [False]
+        counter.direction = [0]
+        return counter
+
+    def _bank_counts(self):
+        """Before an init_step: keep the evaluation counts of the run it ends (SUNDIALS restarts them)."""
+        if self._last is not None:
+            self._nfev_base += int(self._last.nfev)
+            self._njev_base += int(self._last.njev)
+
+    def _initialised(self, res, t: float):
+        if not res.success:
+            raise SolverError(f"t={t:.6g} s: initialisation failed: {res.message}")
+        self._last = res
+
+    def _accept(self, res, y: np.ndarray):
+        """Take a successful step's result (y: its finite state)."""
+        raise NotImplementedError
+
+    def advance_to(self, t_out: float, tstop: float | None = None) -> np.ndarray:
+        """Integrate to t_out; with tstop the solver never steps beyond it (use at a known discontinuity)."""
+        if t_out <= self.t:
+            return self.y
+        if tstop is None and self.exact_frames:
+            tstop = t_out
+        try:
+            res = self._solver.step(t_out, "normal", tstop)
+        except Exception as exc:  # a Python error inside a callback
+            raise SolverError(f"t={self.t:.6g} s: {type(exc).__name__}: {exc}") from None
+        self.n_advance += 1
+        self._last = res
+        if not res.success:
+            raise SolverError(f"t={float(res.t):.6g} s: {self.solver_name} flag {res.status}: {res.message}")
+        y = np.asarray(res.y)
+        if not np.all(np.isfinite(y)):
+            raise SolverError(f"t={float(res.t):.6g} s: the state became NaN or infinite")
+        self.t = float(res.t)
+        self._accept(res, y)
+        return self.y
+
+    def advance(self, dt: float, tstop: float | None = None) -> np.ndarray:
+        return self.advance_to(self.t + dt, tstop)
+
+    @property
+    def stats(self) -> dict:
+        nfev = self._nfev_base + (int(self._last.nfev) if self._last is not None else 0)
+        njev = self._njev_base + (int(self._last.njev) if self._last is not None else 0)
+        # the root function also runs once at each output time: subtract those to count internal steps
+        return {"steps": max(self._steps - self.n_advance, 0), "rhs_evals": nfev, "jac_evals": njev, "reinits": self.n_reinit,
+                "advances": self.n_advance}
+
+
+class BDFIntegrator(IncrementalSundials):
     """Variable-order, variable-step BDF (CVODE, or IDA on the residual y' - f(t, y)) with a band solver.
 
     advance(dt) integrates from the current time in CVODE's NORMAL mode: the solver may step past the
     output time and interpolates back, so frames cost nothing unless `exact_frames` stops there (tstop).
     At a discontinuous input change call `reinit(t, y)` (or advance with `tstop=` first).
     """
+
+    solver_name = "CVODE/IDA"
 
     def __init__(self, rhs, y0, t0: float = 0.0, *, lband: int, uband: int, jac=None, band_jac=None,
                  rtol: float = 1e-4,
@@ -76,23 +158,13 @@ class BDFIntegrator:
         self.exact_frames = exact_frames
         self._rhs = rhs
         self.n = int(np.asarray(y0).shape[0])
-        self._steps = 0
-        self.n_reinit = 0
-        self.n_advance = 0
-        self._nfev_base = 0
-        self._njev_base = 0
-        self._last = None
+        self._reset_counts()
         opts = dict(rtol=rtol, atol=atol, linsolver="band", lband=int(lband), uband=int(uband),
                     max_step=max_step, first_step=first_step, max_order=max_order,
                     max_num_steps=max_num_steps)
         counter = None
         if count_steps:
-            # The root function is evaluated once at the end of every successful internal step.
-            def counter(t, y, events):
-                self._steps += 1
-                events[0] = 1.0
-            counter.terminal = [False]
-            counter.direction = [0]
+            counter = self._step_counter(residual=method == "ida")
             opts.update(eventsfn=counter, num_events=1)
         if jac is not None and band_jac is not None:
             raise SolverError("give either jac (dense array) or band_jac (compact band), not both")
@@ -148,13 +220,6 @@ class BDFIntegrator:
                 rhs(t, y, fbuf)
                 res[:] = yp - fbuf
 
-            if counter is not None:
-                def ida_counter(t, y, yp, events):
-                    self._steps += 1
-                    events[0] = 1.0
-                ida_counter.terminal = [False]
-                ida_counter.direction = [0]
-                opts["eventsfn"] = ida_counter
             self._solver = sun.ida.IDA(resfn, **opts)
             self._fbuf = fbuf
         self.t = float(t0)
@@ -178,18 +243,14 @@ class BDFIntegrator:
 
     # -- state control -------------------------------------------------------------------------------
     def _init(self, t: float, y: np.ndarray):
-        if self._last is not None:
-            self._nfev_base += int(self._last.nfev)
-            self._njev_base += int(self._last.njev)
+        self._bank_counts()
         if self.method == "cvode":
             res = self._solver.init_step(t, y)
         else:
             yp = np.empty(self.n)
             self._rhs(t, y, yp)
             res = self._solver.init_step(t, y, yp)
-        if not res.success:
-            raise SolverError(f"t={t:.6g} s: initialisation failed: {res.message}")
-        self._last = res
+        self._initialised(res, t)
         self.t = float(t)
         self.y = np.array(y, dtype=float)
 
@@ -204,35 +265,5 @@ class BDFIntegrator:
     def restore(self, snap: Snapshot):
         self.reinit(snap.t, snap.y)
 
-    # -- stepping ------------------------------------------------------------------------------------
-    def advance_to(self, t_out: float, tstop: float | None = None) -> np.ndarray:
-        """Integrate to t_out; with tstop the solver never steps beyond it (use at a known discontinuity)."""
-        if t_out <= self.t:
-            return self.y
-        if tstop is None and self.exact_frames:
-            tstop = t_out
-        try:
-            res = self._solver.step(t_out, "normal", tstop)
-        except Exception as exc:  # a Python error inside a callback
-            raise SolverError(f"t={self.t:.6g} s: {type(exc).__name__}: {exc}") from None
-        self.n_advance += 1
-        self._last = res
-        if not res.success:
-            raise SolverError(f"t={float(res.t):.6g} s: CVODE/IDA flag {res.status}: {res.message}")
-        y = np.asarray(res.y)
-        if not np.all(np.isfinite(y)):
-            raise SolverError(f"t={float(res.t):.6g} s: the state became NaN or infinite")
-        self.t = float(res.t)
+    def _accept(self, res, y: np.ndarray):
         self.y = y
-        return y
-
-    def advance(self, dt: float, tstop: float | None = None) -> np.ndarray:
-        return self.advance_to(self.t + dt, tstop)
-
-    @property
-    def stats(self) -> dict:
-        nfev = self._nfev_base + (int(self._last.nfev) if self._last is not None else 0)
-        njev = self._njev_base + (int(self._last.njev) if self._last is not None else 0)
-        # the root function also runs once at each output time: subtract those to count internal steps
-        return {"steps": max(self._steps - self.n_advance, 0), "rhs_evals": nfev, "jac_evals": njev, "reinits": self.n_reinit,
-                "advances": self.n_advance}

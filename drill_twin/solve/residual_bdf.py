@@ -9,15 +9,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from drill_twin.errors import SolverError
-from drill_twin.solve.bdf import Snapshot
+from drill_twin.solve.bdf import IncrementalSundials, Snapshot
 
 
-class ResidualBDF:
+class ResidualBDF(IncrementalSundials):
     """Variable-order, variable-step BDF (IDA) on resfn(t, y, yp, res) with jacfn(t, y, yp, cj, J) filling the
     band of a dense (N, N) J with dF/dy + cj dF/dyp (None: IDA's difference quotients). yp0: a consistent
     initial derivative (the caller's; IDA does not correct it); consistent_yp(t, y), when given, supplies it
     again at every reinit and restore (after an input jump the old y' is no longer consistent)."""
+
+    solver_name = "IDA"
 
     def __init__(self, resfn, y0, yp0, t0: float = 0.0, *, lband: int, uband: int, jacfn=None, rtol: float = 1e-4,
                  atol=1e-6, max_order: int = 5, max_step: float = 0.0, first_step: float = 0.0,
@@ -27,18 +28,8 @@ class ResidualBDF:
         self.n = int(np.asarray(y0).shape[0])
         self.exact_frames = exact_frames
         self._consistent_yp = consistent_yp  # (t, y) -> y' used by reinit/restore when no y' is given
-        self._steps = 0
-        self.n_reinit = 0
-        self.n_advance = 0
-        self._nfev_base = 0
-        self._njev_base = 0
-        self._last = None
-
-        def counter(t, y, yp, events):
-            self._steps += 1
-            events[0] = 1.0
-        counter.terminal = [False]
-        counter.direction = [0]
+        self._reset_counts()
+        counter = self._step_counter(residual=True)
         opts = dict(rtol=rtol, atol=atol, linsolver="band", lband=int(lband), uband=int(uband), max_order=int(max_order),
                     max_step=max_step, first_step=first_step, max_num_steps=max_num_steps, eventsfn=counter, num_events=1)
         if jacfn is not None:
@@ -50,13 +41,9 @@ class ResidualBDF:
         self.n_reinit = 0
 
     def _init(self, t, y, yp):
-        if self._last is not None:
-            self._nfev_base += int(self._last.nfev)
-            self._njev_base += int(self._last.njev)
+        self._bank_counts()
         res = self._solver.init_step(t, y, yp)
-        if not res.success:
-            raise SolverError(f"t={t:.6g} s: initialisation failed: {res.message}")
-        self._last = res
+        self._initialised(res, t)
         self.t = float(t)
         self.y = np.array(y, dtype=float)
         self.yp = np.array(yp, dtype=float)
@@ -77,33 +64,6 @@ class ResidualBDF:
         yp = None if self._consistent_yp is not None else snap.y[self.n:]
         self.reinit(snap.t, snap.y[:self.n], yp)
 
-    def advance_to(self, t_out: float, tstop: float | None = None) -> np.ndarray:
-        if t_out <= self.t:
-            return self.y
-        if tstop is None and self.exact_frames:
-            tstop = t_out
-        try:
-            res = self._solver.step(t_out, "normal", tstop)
-        except Exception as exc:  # a Python error inside a callback
-            raise SolverError(f"t={self.t:.6g} s: {type(exc).__name__}: {exc}") from None
-        self.n_advance += 1
-        self._last = res
-        if not res.success:
-            raise SolverError(f"t={float(res.t):.6g} s: IDA flag {res.status}: {res.message}")
-        y = np.asarray(res.y)
-        if not np.all(np.isfinite(y)):
-            raise SolverError(f"t={float(res.t):.6g} s: the state became NaN or infinite")
-        self.t = float(res.t)
+    def _accept(self, res, y: np.ndarray):
         self.y = np.array(y)
         self.yp = np.array(res.yp)
-        return self.y
-
-    def advance(self, dt: float, tstop: float | None = None) -> np.ndarray:
-        return self.advance_to(self.t + dt, tstop)
-
-    @property
-    def stats(self) -> dict:
-        nfev = self._nfev_base + (int(self._last.nfev) if self._last is not None else 0)
-        njev = self._njev_base + (int(self._last.njev) if self._last is not None else 0)
-        return {"steps": max(self._steps - self.n_advance, 0), "rhs_evals": nfev, "jac_evals": njev,
-                "reinits": self.n_reinit, "advances": self.n_advance}
