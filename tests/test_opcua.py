@@ -15,7 +15,6 @@ from __future__ import annotations
 import asyncio
 import os
 import random
-import signal
 import socket
 import subprocess
 import sys
@@ -29,6 +28,7 @@ import pytest
 asyncua = pytest.importorskip("asyncua")
 from asyncua import Client, ua  # noqa: E402
 
+from drill_twin.bench.node_process import restore_domain, stop_node, use_domain  # noqa: E402
 from drill_twin.errors import ConfigError  # noqa: E402
 from drill_twin.opcua.config import parse_config  # noqa: E402
 from drill_twin.opcua.endpoint import OUTPUTS, OpcUaEndpoint, source_time  # noqa: E402
@@ -239,8 +239,7 @@ def node_run(tmp_path_factory):
                              "--opcua", url, "--ros-args", "-p", "setpoint_timeout_s:=0.0",
                              "-p", "diagnostics_period_s:=0.5"],
                             env=env, cwd=str(REPO), stdout=log, stderr=subprocess.STDOUT)
-    old = os.environ.get("ROS_DOMAIN_ID")
-    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    old = use_domain(domain)
     rclpy.init(args=["opcua_test"])
     node = Node("opcua_test_listener")
     got = {"state": [], "diagnostics": []}
@@ -262,21 +261,13 @@ def node_run(tmp_path_factory):
         result["client"] = asyncio.run(_node_scenario(url, proc, tmp / "node.out"))
         time.sleep(0.3)
     finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            result["rc"] = proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            result["rc"] = proc.wait()
+        result["rc"] = stop_node(proc, 20)
         stop.set()
         spinner.join(2)
         ex.shutdown()
         node.destroy_node()
         rclpy.shutdown()
-        if old is None:
-            os.environ.pop("ROS_DOMAIN_ID", None)
-        else:
-            os.environ["ROS_DOMAIN_ID"] = old
+        restore_domain(old)
     return result
 
 

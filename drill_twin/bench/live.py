@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -24,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drill_twin.bench.node_process import read_node_stats, restore_domain, stop_node, use_domain
 from drill_twin.bench.report import output_folder, write_report
 from drill_twin.errors import InputError
 
@@ -134,8 +134,7 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
            "-p", f"warmup_s:={float(warmup_s)!r}", "-p", f"stats_file:={stats_path.resolve()}"]
     if live:
         cmd += ["-p", "live.enabled:=true", "-p", f"live.port:={ws_port}", "-p", f"live.dashboard_port:={page_port}"]
-    old_domain = os.environ.get("ROS_DOMAIN_ID")
-    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    old_domain = use_domain(domain)
     log_path = out / f"node_{tag}.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen(cmd, env=env, cwd=str(REPO_ROOT), stdout=log, stderr=subprocess.STDOUT)
@@ -187,20 +186,10 @@ def run_node(scene: Path, duration_s: float, warmup_s: float, every_s: float, ou
         if client is not None:
             client.close()
         shutil.rmtree(profile, ignore_errors=True)
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        stop_node(proc, 20)
         rclpy.try_shutdown()
-        if old_domain is None:
-            os.environ.pop("ROS_DOMAIN_ID", None)
-        else:
-            os.environ["ROS_DOMAIN_ID"] = old_domain
-    if proc.returncode != 0 or not stats_path.is_file():
-        raise InputError(f"the node failed (rc {proc.returncode}); see {log_path}")
-    stats = json.loads(stats_path.read_text())
+        restore_domain(old_domain)
+    stats = read_node_stats(proc, stats_path, log_path)
     r = {"pacing": stats["pacing"], "steps": len(sent)}
     if client is not None:
         r["viewer_messages"] = client.messages

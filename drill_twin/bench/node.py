@@ -14,7 +14,6 @@ histograms) to --out.
 """
 from __future__ import annotations
 
-import json
 import os
 import platform
 import signal
@@ -25,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drill_twin.bench.node_process import read_node_stats, restore_domain, stop_node, use_domain
+from drill_twin.bench.percentiles import percentiles_max
 from drill_twin.bench.report import output_folder, write_report
 from drill_twin.errors import InputError
 
@@ -67,13 +68,6 @@ def rclpy_status() -> str:
     return "" if out and out[-1] == "rclpy" else (out[-1] if out else r.stderr.strip()[-300:])
 
 
-def _pct(x, qs):
-    x = np.asarray(x, float)
-    if x.size == 0:
-        return {f"p{q:g}": float("nan") for q in qs}
-    return {f"p{q:g}": float(np.percentile(x, q)) for q in qs}
-
-
 def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_s: float,
             setpoint_every_s: float, out: Path, middleware: str = "fallback") -> dict:
     from drill_twin.ros import rclpy_compat as rclpy
@@ -100,8 +94,7 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
            "-p", f"warmup_s:={float(warmup_s)!r}", "-p", f"stats_window_s:={float(duration_s + 60.0)!r}",
            "-p", "setpoint_timeout_s:=0.0", "-p", f"stats_file:={stats_path.resolve()}"]
     load_before = os.getloadavg()
-    old_domain = os.environ.get("ROS_DOMAIN_ID")
-    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    old_domain = use_domain(domain)
     log_path = out / f"node_{middleware}.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen(cmd, env=env, cwd=str(REPO_ROOT), stdout=log, stderr=subprocess.STDOUT)
@@ -140,20 +133,10 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
         ex.shutdown()
         node.destroy_node()
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        stop_node(proc, 10)
         rclpy.try_shutdown()
-        if old_domain is None:
-            os.environ.pop("ROS_DOMAIN_ID", None)
-        else:
-            os.environ["ROS_DOMAIN_ID"] = old_domain
-    if proc.returncode != 0 or not stats_path.is_file():
-        raise InputError(f"the node failed (rc {proc.returncode}); see {log_path}")
-    stats = json.loads(stats_path.read_text())
+        restore_domain(old_domain)
+    stats = read_node_stats(proc, stats_path, log_path)
     load_after = os.getloadavg()
 
     # latency: first state received after a setpoint was sent that carries the new value
@@ -175,13 +158,12 @@ def measure(scene: str, duration_s: float, period_s: float, policy: str, warmup_
         "middleware": middleware, "scene": stats["scene"], "states": stats["states"], "period_s": period_s, "duration_s": duration_s,
         "policy": policy, "warmup_s": warmup_s, "setpoint_every_s": setpoint_every_s,
         "pacing": pace,
-        "lateness_after_warmup_s": {**_pct(late_w, qs), "max": float(late_w.max()) if late_w.size else float("nan")},
-        "work_after_warmup_s": {**_pct(work_w, qs), "max": float(work_w.max()) if work_w.size else float("nan")},
+        "lateness_after_warmup_s": percentiles_max(late_w, qs),
+        "work_after_warmup_s": percentiles_max(work_w, qs),
         "subscriber": {"states_received": int(arr.size), "frames_published": stats["frames_published"],
-                       "interarrival_s": {**_pct(inter, qs), "max": float(inter.max()) if inter.size else float("nan")},
+                       "interarrival_s": percentiles_max(inter, qs),
                        "rate_hz": float((arr.size - 1) / (arr[-1] - arr[0])) if arr.size > 1 else float("nan")},
-        "latency_s": {**_pct(latency, qs), "max": float(max(latency)) if latency else float("nan"),
-                      "samples": len(latency), "setpoints_sent": len(sent)},
+        "latency_s": {**percentiles_max(latency, qs), "samples": len(latency), "setpoints_sent": len(sent)},
         "solver": stats["solver"],
         "stamps_monotonic": bool(np.all(np.diff(stamps) > 0)) if len(stamps) > 1 else False,
         "machine": {"system": f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs",

@@ -13,10 +13,8 @@ with the client subscribed. Writes opcua.json, opcua.md and opcua.png to --out.
 from __future__ import annotations
 
 import asyncio
-import json
 import os
 import platform
-import signal
 import socket
 import subprocess
 import sys
@@ -25,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drill_twin.bench.node_process import read_node_stats, stop_node
+from drill_twin.bench.percentiles import percentiles, percentiles_max
 from drill_twin.bench.report import output_folder, write_report
 from drill_twin.errors import InputError
 
@@ -52,13 +52,6 @@ def add_arguments(parser) -> None:
                         help="the node's opcua.isolation (default process)")
     parser.add_argument("--update-period", type=float, default=0.0, metavar="S",
                         help="the node's opcua.update_period_s (default 0: every frame)")
-
-
-def _pct(x, qs):
-    x = np.asarray(x, float)
-    if x.size == 0:
-        return {f"p{q:g}": float("nan") for q in qs}
-    return {f"p{q:g}": float(np.percentile(x, q)) for q in qs}
 
 
 def thread_cpu_s(pid: int, prefix: str = "") -> dict[str, float]:
@@ -181,15 +174,8 @@ def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, set
     try:
         c = asyncio.run(_client(url, proc, duration_s, warmup_s, setpoint_every_s, publish_ms, v0, log_path))
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-    if not stats_path.is_file():
-        raise InputError(f"the node failed (rc {proc.returncode}); see {log_path}")
-    stats = json.loads(stats_path.read_text())
+        stop_node(proc, 20)
+    stats = read_node_stats(proc, stats_path, log_path, need_exit_0=False)
     load_after = os.getloadavg()
 
     arr = np.array([t for t, _ in c["hv"]])
@@ -214,12 +200,10 @@ def measure(scene: str, duration_s: float, period_s: float, warmup_s: float, set
         "node_cpu_share_by_thread": c["cpu_share"],
         "notifications": c["notifications"], "subscribed_s": c["subscribed_s"],
         "pacing": pace,
-        "lateness_subscribed_s": {**_pct(late_s, qs), "max": float(late_s.max()) if late_s.size else float("nan"),
-                                  "ticks": int(late_s.size)},
-        "work_subscribed_s": {**_pct(work_s, qs), "max": float(work_s.max()) if work_s.size else float("nan")},
-        "latency_s": {**_pct(latency, qs), "max": float(max(latency)) if latency else float("nan"),
-                      "samples": len(latency), "writes": len(c["sent"])},
-        "write_call_s": {**_pct(write_s, qs)},
+        "lateness_subscribed_s": {**percentiles_max(late_s, qs), "ticks": int(late_s.size)},
+        "work_subscribed_s": percentiles_max(work_s, qs),
+        "latency_s": {**percentiles_max(latency, qs), "samples": len(latency), "writes": len(c["sent"])},
+        "write_call_s": percentiles(write_s, qs),
         "solver": stats["solver"],
         "machine": {"system": f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs",
                     "python": platform.python_version(),
