@@ -3,7 +3,6 @@ bag that `replay` can drive."""
 from __future__ import annotations
 
 import argparse
-import sys
 
 from drill_twin.bag import topics as T
 from drill_twin.cli import log_import
@@ -78,12 +77,4 @@ def run(args) -> int:
     res = import_csv(args.csv, args.out, mapping, time_column=args.time_column, units=units, null_values=nulls,
                      time_offset_s=args.time_offset, max_time_s=args.max_time, progress=args.progress,
                      compression=args.compression)
-    for note in res.notes:
-        print(f"note: {note}", file=sys.stderr)
-    print(f"{res.out}: {res.rows} rows, {res.t_first_s:g} s to {res.t_last_s:g} s")
-    for p in res.columns:
-        skipped = res.skipped[p.topic]
-        extra = f", {skipped} empty or non-finite cells skipped" if skipped else ""
-        print(f"  {p.column} [{p.source_unit}] -> {p.topic} [{p.target_unit}] "
-              f"(x{p.factor:.6g}): {res.messages[p.topic]} messages{extra}")
-    return 0
+    return log_import.print_import_result(res, "empty or non-finite cells")

@@ -39,12 +39,18 @@ def run(args) -> int:
     res = import_log(args.csv, args.out, mapping, units=units, time_curve=args.time_column,
                      frame=getattr(args, "frame", None), null_values=tuple(nulls), time_offset_s=args.time_offset,
                      max_time_s=args.max_time, progress=args.progress, compression=args.compression)
+    return print_import_result(res, "null or non-finite samples")
+
+
+def print_import_result(res, skipped_what: str) -> int:
+    """What `drill-twin import` prints for a CSV or well-log import (notes on stderr; rows, time span and one
+    line per imported column with its conversion, message count and `skipped_what` skipped). Returns 0."""
     for note in res.notes:
         print(f"note: {note}", file=sys.stderr)
     print(f"{res.out}: {res.rows} rows, {res.t_first_s:g} s to {res.t_last_s:g} s")
     for p in res.columns:
         skipped = res.skipped[p.topic]
-        extra = f", {skipped} null or non-finite samples skipped" if skipped else ""
+        extra = f", {skipped} {skipped_what} skipped" if skipped else ""
         print(f"  {p.column} [{p.source_unit}] -> {p.topic} [{p.target_unit}] "
               f"(x{p.factor:.6g}): {res.messages[p.topic]} messages{extra}")
     return 0
