@@ -343,11 +343,9 @@ def rhs(t, y, yd, nodes, elems, prm, inp, diag):
 
 
 @njit(cache=True)
-def band_jacobian_fd(t, y, f0, jac, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork):
-    """Band Jacobian df/dy by coloured forward differences: columns j = k mod (lband+uband+1) share one
-    right-hand-side evaluation, as they touch disjoint rows. Writes only the band of the (N, N) array.
-    Every dependency must lie in the band: the live normal force of node i reads e_(i-1) and e_i (rows of
-    v_i, w_i: at most 3 columns away), so it does."""
+def _band_fd_fill(t, y, f0, out, compact, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork):
+    """Coloured forward differences of the band of df/dy into out: out[i, j] (compact False, an (N, N)
+    array) or out[uband + i - j, j] (compact True, LAPACK band storage). Shared by the two kernels below."""
     neq = y.shape[0]
     width = lband + uband + 1
     srur = 1.4901161193847656e-08
@@ -362,32 +360,26 @@ def band_jacobian_fd(t, y, f0, jac, nodes, elems, prm, inp, diag, ytyp, lband, u
             h = ywork[j] - y[j]
             lo = max(0, j - uband)
             hi = min(neq, j + lband + 1)
+            row0 = uband - j if compact else 0
             for i in range(lo, hi):
-                jac[i, j] = (fwork[i] - f0[i]) / h
+                out[row0 + i, j] = (fwork[i] - f0[i]) / h
             ywork[j] = y[j]
+
+
+@njit(cache=True)
+def band_jacobian_fd(t, y, f0, jac, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork):
+    """Band Jacobian df/dy by coloured forward differences: columns j = k mod (lband+uband+1) share one
+    right-hand-side evaluation, as they touch disjoint rows. Writes only the band of the (N, N) array.
+    Every dependency must lie in the band: the live normal force of node i reads e_(i-1) and e_i (rows of
+    v_i, w_i: at most 3 columns away), so it does."""
+    _band_fd_fill(t, y, f0, jac, False, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork)
 
 
 @njit(cache=True)
 def band_jacobian_fd_compact(t, y, f0, ab, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork):
     """The band Jacobian of band_jacobian_fd in compact (LAPACK band) storage, O(N x bandwidth) memory:
     ab[uband + i - j, j] = df_i/dy_j, ab of shape (lband + uband + 1, N); entries outside the matrix stay."""
-    neq = y.shape[0]
-    width = lband + uband + 1
-    srur = 1.4901161193847656e-08
-    for i in range(neq):
-        ywork[i] = y[i]
-    for k in range(min(width, neq)):
-        for j in range(k, neq, width):
-            h = srur * max(abs(y[j]), ytyp[j])
-            ywork[j] = y[j] + h
-        evaluate(t, ywork, fwork, nodes, elems, prm, inp, diag)
-        for j in range(k, neq, width):
-            h = ywork[j] - y[j]
-            lo = max(0, j - uband)
-            hi = min(neq, j + lband + 1)
-            for i in range(lo, hi):
-                ab[uband + i - j, j] = (fwork[i] - f0[i]) / h
-            ywork[j] = y[j]
+    _band_fd_fill(t, y, f0, ab, True, nodes, elems, prm, inp, diag, ytyp, lband, uband, ywork, fwork)
 
 
 @njit(cache=True)
