@@ -18,7 +18,8 @@ SCENE = "config/scenes/stick_slip_vertical_5000m.yaml"
 
 
 def test_linear_model_bit_slope_is_the_derivative_of_eq_19():
-    sc = scene_from_dict(read_scene_yaml(SCENE))
+    raw = read_scene_yaml(SCENE)
+    sc = scene_from_dict({**raw, "bit_rock": {**raw["bit_rock"], "friction_law": "eq19"}})
     br = sc.section("bit_rock")
     r_b = sc.string[0].od_m / 2
     f = lambda w: 120e3 * r_b * br.mu_d * (math.tanh(w) + br.a1 * w / (1 + br.a2 * w * w))  # noqa: E731
@@ -26,6 +27,18 @@ def test_linear_model_bit_slope_is_the_derivative_of_eq_19():
     assert ts._bit_slope(sc, 120e3, w0) == pytest.approx((f(w0 + h) - f(w0 - h)) / (2 * h), rel=1e-6)
     assert ts._bit_slope(sc, 120e3, w0) < 0  # velocity weakening at 60 rpm
     assert ts.axial_coupling_ratio(sc, 60.0) < 0.05  # the left-out axial path is small here
+
+
+def test_linear_model_bit_slope_is_the_derivative_of_the_karnopp_sliding_curve():
+    sc = scene_from_dict(read_scene_yaml(SCENE))  # the default scene drills on the karnopp law
+    br = sc.section("bit_rock")
+    assert br.friction_law == "karnopp"
+    r_b = br.bit_radius_m or sc.string[0].od_m / 2
+    g = lambda w: 120e3 * r_b * (br.mu_k + (br.mu_s - br.mu_k) * math.exp(-w / br.stribeck_velocity_rad_s))  # noqa: E731
+    w0, h = 2 * math.pi, 1e-6
+    assert ts._bit_slope(sc, 120e3, w0) == pytest.approx((g(w0 + h) - g(w0 - h)) / (2 * h), rel=1e-6)
+    assert ts._bit_slope(sc, 120e3, w0) < 0  # velocity weakening at 60 rpm
+    assert ts.axial_coupling_ratio(sc, 60.0) < 0.05
 
 
 @pytest.mark.parametrize("rpm", [20.0, 60.0, 150.0])

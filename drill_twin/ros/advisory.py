@@ -15,14 +15,6 @@ PARAMS = (("advisory.map_file", "", "sweep table (.json or .csv from drill-twin 
           ("advisory.period_s", 5.0, "while in stick-slip, advise again after this much simulation time"))
 
 
-def _advisory_class():
-    try:
-        from drill_twin_msgs.msg import Advisory  # rclpy with the built drill_twin_msgs
-    except ImportError:
-        from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import Advisory
-    return Advisory
-
-
 class AdvisoryPublisher:
     """Declares the advisory parameters on `node`; when a map is given, publishes on ~/advisory."""
 
@@ -47,7 +39,9 @@ class AdvisoryPublisher:
                 self.table = load_table(self.map_file)
             except DrillTwinError as exc:
                 raise ConfigError("advisory.map_file", str(exc)) from None
-            self.Advisory = _advisory_class()
+            from drill_twin.ros.middleware import Advisory  # the node's middleware: rclpy's or the fallback's
+
+            self.Advisory = Advisory
             self.pub = node.create_publisher(self.Advisory, "~/advisory", qos)
 
     @property

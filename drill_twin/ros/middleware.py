@@ -65,7 +65,7 @@ if _use_rclpy:
     import rclpy
     from builtin_interfaces.msg import Time
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from drill_twin_msgs.msg import DrillState, StickSlip
+    from drill_twin_msgs.msg import Advisory, DrillState, StickSlip
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
     from rclpy.exceptions import ParameterException
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -86,7 +86,7 @@ else:
     from drill_twin.ros.rclpy_compat.executors import ExternalShutdownException, SingleThreadedExecutor
     from drill_twin.ros.rclpy_compat.msgs.builtin_interfaces import Time
     from drill_twin.ros.rclpy_compat.msgs.diagnostic_msgs import DiagnosticArray, DiagnosticStatus, KeyValue
-    from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import DrillState, StickSlip
+    from drill_twin.ros.rclpy_compat.msgs.drill_twin_msgs import Advisory, DrillState, StickSlip
     from drill_twin.ros.rclpy_compat.msgs.rcl_interfaces import FloatingPointRange, IntegerRange, ParameterDescriptor
     from drill_twin.ros.rclpy_compat.msgs.rosgraph_msgs import Clock
     from drill_twin.ros.rclpy_compat.msgs.std_msgs import Float64, String
@@ -108,5 +108,5 @@ HAVE_RCLPY = _use_rclpy
 __all__ = ["NAME", "DESCRIPTION", "REASON", "ERROR", "WARNING", "HAVE_RCLPY", "NO_SIGNAL_HANDLERS", "rclpy", "Node",
            "SingleThreadedExecutor", "ExternalShutdownException", "ParameterException", "QoSProfile",
            "DurabilityPolicy", "HistoryPolicy", "ReliabilityPolicy", "serialize_message", "Time", "Clock", "Float64",
-           "String", "DiagnosticArray", "DiagnosticStatus", "KeyValue", "DrillState", "StickSlip",
+           "String", "DiagnosticArray", "DiagnosticStatus", "KeyValue", "Advisory", "DrillState", "StickSlip",
            "FloatingPointRange", "IntegerRange", "ParameterDescriptor"]

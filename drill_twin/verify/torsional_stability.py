@@ -6,8 +6,12 @@ Linear model (deviations from steady rotation at w0, WOB held constant):
     J_i dw_i/dt = T_i - T_(i-1) - (c_i + s_f,i) w_i          node i = 0..n (0: quill, n: bit)
     T_e = k_e psi_e + beta k_e (w_(e+1) - w_e),  dpsi_e/dt = w_(e+1) - w_e
     node 0:  + n K_m I - c_r w_0;   L dI/dt = -(K_p + K_m n) w_0 + K_i e - R I;   de/dt = -w_0
-    node n:  - s_b w_n,  s_b = dTOB/dw = WOB r_b mu_d f'(w0 / w_ref) / w_ref
-with f(x) = tanh(x) + a1 x / (1 + a2 x^2) (paper eq. 19), f'(x) = sech^2(x) + a1 (1 - a2 x^2) / (1 + a2 x^2)^2,
+    node n:  - s_b w_n,  s_b = dTOB/dw at w0, by the scene's bit_rock.friction_law:
+      eq19:    s_b = WOB r_b mu_d f'(w0 / w_ref) / w_ref, f(x) = tanh(x) + a1 x / (1 + a2 x^2) (paper eq. 19),
+               f'(x) = sech^2(x) + a1 (1 - a2 x^2) / (1 + a2 x^2)^2;
+      karnopp: sliding on g(w) = WOB r_b (mu_k + (mu_s - mu_k) exp(-w / w_s)) (steady drilling is far above
+               the stick band), s_b = -WOB r_b (mu_s - mu_k) exp(-w0 / w_s) / w_s;
+with
 s_f,i the slope of the wall-friction torque (Stribeck, against the soft-string normal force) and J_i, k_e,
 c_i lumped by hand from the string segments (half of each adjacent segment), beta the Kelvin-Voigt time.
 Negative s_b is the bit's negative damping; steady drilling is stable when every eigenvalue of the linear
@@ -20,9 +24,22 @@ import numpy as np
 import scipy.linalg
 
 
+def _bit_torque_per_wob(br, r_b: float, w0: float) -> float:
+    """Bit torque per newton of WOB in steady sliding at w0 (the laws of physics/friction_laws, by hand)."""
+    if br.friction_law == "karnopp":
+        return r_b * (br.mu_k + (br.mu_s - br.mu_k) * np.exp(-w0 / br.stribeck_velocity_rad_s))
+    x = w0 / br.velocity_scale_rad_s
+    return r_b * br.mu_d * (np.tanh(x) + br.a1 * x / (1 + br.a2 * x * x))
+
+
 def _bit_slope(scene, wob_n: float, w0: float) -> float:
     br = scene.section("bit_rock")
     r_b = br.bit_radius_m or scene.string[0].od_m / 2.0
+    if br.friction_law == "karnopp":
+        w_s = br.stribeck_velocity_rad_s
+        return -wob_n * r_b * (br.mu_s - br.mu_k) * np.exp(-w0 / w_s) / w_s
+    if br.friction_law != "eq19":
+        raise ValueError(f"no hand-derived slope for bit friction law {br.friction_law!r}")
     x = w0 / br.velocity_scale_rad_s
     fprime = 1.0 / np.cosh(x) ** 2 + br.a1 * (1.0 - br.a2 * x * x) / (1.0 + br.a2 * x * x) ** 2
     return wob_n * r_b * br.mu_d * fprime / br.velocity_scale_rad_s
@@ -156,6 +173,4 @@ def axial_coupling_ratio(scene, rpm: float, wob_n: float | None = None, period_s
     d_rop = br.rop_coefficient_m_n * wob / (2 * np.pi)  # m/s per rad/s
     d_wob = k_axial * d_rop * period_s / (2 * np.pi)  # N per rad/s, amplitude at the oscillation
     r_b = br.bit_radius_m or scene.string[0].od_m / 2.0
-    x = w0 / br.velocity_scale_rad_s
-    f = np.tanh(x) + br.a1 * x / (1 + br.a2 * x * x)
-    return float(abs(d_wob * r_b * br.mu_d * f) / abs(_bit_slope(scene, wob, w0)))
+    return float(abs(d_wob * _bit_torque_per_wob(br, r_b, w0)) / abs(_bit_slope(scene, wob, w0)))
