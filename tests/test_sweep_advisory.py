@@ -72,7 +72,7 @@ def test_advisory_setpoint_applied_on_cmd_rpm_ends_stick_slip(ros_env, tmp_path)
         deadline = time.monotonic() + 20.0                # the driller applies it over DDS
         while node.guard.values_in_effect().get("rpm") != advice.rpm and time.monotonic() < deadline:
             cmd.publish(Float64(data=advice.rpm))
-            node.executor.spin_once(timeout_sec=0.05)
+            node._spin_executor.spin_once(timeout_sec=0.05)  # the node keeps its executor (issue 11)
         assert node.guard.values_in_effect().get("rpm") == advice.rpm
         t_apply = node.twin.t
         while node.twin.t < t_apply + 5 * period:        # a few periods (the indicator window: the last 2.5)
