@@ -2,8 +2,7 @@
 stick-slip at 60 rpm, the recommended RPM published on /drill_twin/advisory, sent back over DDS on
 /drill_twin/cmd/rpm, takes the twin out of stick-slip within a few periods; the advisories are in the
 node's bag."""
-import os
-import random
+import sys
 import time
 from pathlib import Path
 
@@ -18,18 +17,11 @@ from drill_twin.ros import node as node_mod
 from drill_twin.ros import rclpy_compat as rclpy
 from drill_twin.scene.loader import read_scene_yaml
 
+sys.path.insert(0, str(Path(__file__).parent))
+from test_node_inprocess import ros_env  # noqa: E402,F401  (the in-process node's ROS domain fixture)
+
 REPO = Path(__file__).resolve().parents[1]
 SCENE = REPO / "config" / "scenes" / "stick_slip_vertical_5000m.yaml"
-
-
-@pytest.fixture
-def ros_env(monkeypatch):
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.Random(os.getpid() ^ time.time_ns()).choice(
-        [*range(1, 100), *range(200, 233)])))
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.delenv("CYCLONEDDS_URI", raising=False)
-    yield
-    rclpy.try_shutdown()
 
 
 def make_map(path):
@@ -48,7 +40,7 @@ def make_map(path):
 
 
 @pytest.mark.slow
-def test_advisory_setpoint_applied_on_cmd_rpm_ends_stick_slip(ros_env, tmp_path):
+def test_advisory_setpoint_applied_on_cmd_rpm_ends_stick_slip(ros_env, tmp_path):  # noqa: F811
     from drill_twin.bag import open_bag
     from drill_twin.ros.rclpy_compat.msgs.std_msgs import Float64
     from drill_twin.ros.rclpy_compat.node import Node
