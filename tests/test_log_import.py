@@ -14,7 +14,6 @@ import pytest
 from drill_twin.bag import topics as T
 from drill_twin.bag.log_import import import_log
 from drill_twin.bag.reader import open_bag
-from drill_twin.errors import InputError
 
 lasio = pytest.importorskip("lasio")
 

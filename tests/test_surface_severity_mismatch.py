@@ -7,7 +7,6 @@ error of the severity against the real bit's: -4.4 % at 60 rpm, -8.2 % at 90 rpm
 import copy
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 

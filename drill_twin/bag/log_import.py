@@ -11,7 +11,6 @@ Null samples (the LAS NULL value, -999.25 in DLIS, values given) and non-finite 
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
 from dataclasses import dataclass, field

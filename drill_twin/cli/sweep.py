@@ -2,7 +2,6 @@
 scene keys on Dask (full grid or Latin hypercube), its table, heat maps, operating window and advice."""
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from drill_twin.errors import InputError

@@ -15,7 +15,7 @@ curved when stress free (mode GEN); straight isotropic pipe uses the frame-free 
 Pure numba kernels over flat arrays, cache=True; no Python objects. Element DOF order (local 0..13):
 r_i(0-2) theta_i(3) r'_i(4-6) r_j(7-9) theta_j(10) r'_j(11-13).
 """
-from math import cos, sin, sqrt
+from math import sqrt
 
 import numpy as np
 from numba import njit
