@@ -10,7 +10,8 @@
 # A perfectly vertical hole leaves the compressed straight string on its axis (an unstable equilibrium past
 # Wu & Juvkam-Wold's 2.55 (E I w^2)^(1/3)): contact.imperfection below (1 mm) takes the static start off it
 # along the lowest buckling mode, so the run starts buckled at operation.wob and raises the WOB by lowering
-# the hook: config/scenes/paper_case3_wob_ramp.csv with `simulate --setpoints` (see docs/PAPER_CASES.md).
+# the hook: config/scenes/paper_case3_vertical_wob_ramp.csv (lowered 26 s, to 150 kN) with
+# `simulate --setpoints` (see docs/PAPER_CASES.md).
 name: paper_case3_vertical
 well:
   profile: vertical
