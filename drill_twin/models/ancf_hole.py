@@ -170,7 +170,7 @@ class AncfInHole:
         self.forces(t, q, v, False)
         block_residual(0, self.n, y, yp, self.M, self.net_force, self.fixed, res)
         if self.excitation is not None:
-            self.excitation.add_residual(0, y, yp, self.fixed, res)
+            self.excitation.add_residual(0, t, y, yp, self.fixed, res)
 
     def residual_band_jacobian(self, t, y, yp, cj, ab):
         """dres/dy + cj dres/dyp into compact band storage ab[uband + i - j, j], shape (2 HALF_BAND + 1, 2n):
@@ -180,7 +180,7 @@ class AncfInHole:
         ab[:] = 0.0
         block_band_jacobian(0, self.n, cj, self.stiffness_band, self.damping_band, self.M, self.fixed, self.uband, ab)
         if self.excitation is not None:
-            self.excitation.add_band_jacobian(0, y, yp, self.fixed, cj, self.uband, ab)
+            self.excitation.add_band_jacobian(0, t, y, yp, self.fixed, cj, self.uband, ab)
 
     def jacobian(self, t, y, yp, cj, J):
         """J = dres/dy + cj dres/dyp in the band of a dense (2n, 2n) array (small models, tests; the

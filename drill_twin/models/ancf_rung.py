@@ -332,7 +332,7 @@ class AncfRung(RigInputs):
         else:
             block_residual(self.off, self.nb, y, yp, self._mass(q), h.net_force, h.fixed, res)
         if self.excitation is not None:  # lateral excitation law (drill_twin.models.ancf_excitation)
-            self.excitation.add_residual(self.off, y, yp, h.fixed, res)
+            self.excitation.add_residual(self.off, t, y, yp, h.fixed, res)
         self.add_boundary(t, y, yp, h.net_force, res)
 
     def add_boundary(self, t, y, yp, f_beam, res):
@@ -371,7 +371,7 @@ class AncfRung(RigInputs):
         ab[:] = 0.0
         block_band_jacobian(self.off, self.nb, cj, h.stiffness_band, h.damping_band, self._mass(q), h.fixed, self.uband, ab)
         if self.excitation is not None:
-            self.excitation.add_band_jacobian(self.off, y, yp, h.fixed, cj, self.uband, ab)
+            self.excitation.add_band_jacobian(self.off, t, y, yp, h.fixed, cj, self.uband, ab)
         f_beam = h.net_force.copy()
         U = self.uband
         mode_kin = self.prm[K.P_TD_MODE] == MODE_KINEMATIC
@@ -571,7 +571,8 @@ class AncfRung(RigInputs):
         self.clearance_m = np.maximum(0.5 * hd_node - rc_node, GAUGE_CLEARANCE_M)
         self.imperfection_m = con.imperfection_m
         self.cp_md_m = cp_md
-        self.excitation = excitation_from_scene(scene, md, hole.pts, hole.dirs, self.hole_axis_md_m)
+        self.excitation = excitation_from_scene(scene, md, hole.pts, hole.dirs, self.hole_axis_md_m,
+                                               node_xyz=beam.q_ref.reshape(-1, 7)[:, :3])
         self.lateral = LateralOutputs(hole, scene.section("outputs").orbit_md_m, top_md_m=float(md[0]))
         self.lateral.compression = self.compressed_at
         self.scene = scene

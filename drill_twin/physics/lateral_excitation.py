@@ -26,8 +26,38 @@ tangent (the difference is the pipe's slope against the hole axis, a few mrad). 
 section's geometric centre and gives no torque; g is the gravity vector (m/s^2, in the model frame).
 
 Per-point parameter rows (EX_* columns of a (n_points, EX_COLS) array): node, U, I_e, phi, n1 (3), n2 (3).
+
+Law `lateral_kick` (a lateral shock on the BHA: the bit catching a ledge, a stabiliser hitting a washout's
+edge, the blow that sets a collar whirling). Point p pushes node i with a force pulse of peak F over
+t0 <= t <= t0 + T, a raised cosine (Hann) in time,
+
+    f(t) = F s(t) d,   s(t) = 1/2 (1 - cos(2 pi (t - t0) / T))  inside the pulse, 0 outside,
+
+whose impulse is F T / 2 per point. The raised cosine is chosen over a half-sine or a rectangle because s and
+its first derivative are continuous at both ends (s = s' = 0): a jump in the load (rectangle) or in its rate
+(half-sine) is a discontinuity the BDF integrator resolves only by cutting its step and its order there; with
+s in C^1 the pulse is one smooth input that the step control resolves like any other fast load (keep
+T a few steps long: the solver still has to see it, so T >= ~5 ms). The direction d lies in the hole
+cross-section, either
+- fixed (mode 0): at angle a from the high side, positive in the pipe's spin sense (right-handed about the
+  downhole tangent t, clockwise looking downhole): d = cos(a) h + sin(a) t x h with h = -n1 (the high side),
+  i.e. d = -cos(a) n1 - sin(a) n2; or
+- tangential (mode 1, sense sigma = +1 forward with the spin, -1 backward against it): normal to the node's
+  lateral offset (u, v) from the hole axis, d = sigma (-v n1 + u n2) / rho with rho = sqrt(u^2 + v^2 + eps^2);
+  eps (a fraction of the clearance) keeps d smooth through the axis, where the tangent has no direction.
+  (u, v) = (u0 + delta . n1, v0 + delta . n2): the reference node's offset (u0, v0) from the hole axis point
+  where the frame was taken plus the node's displacement delta (state rows off + 2 (7 i + k), k = 0, 1, 2);
+  exact where the hole axis is straight across the node's axial motion.
+The load enters the residual as -f on the rows of r (residual = inertia + internal force - load); it does
+not depend on y' (no inertial terms), and the fixed direction not on y either (its Jacobian is zero).
+
+Per-point parameter rows (KX_* columns of a (n_points, KX_COLS) array): node, F, t0, T, mode, a or sigma,
+n1 (3), n2 (3), u0, v0, eps.
+
 To add a law: its two functions here and a row in EXCITATION_LAWS; the scene's `excitation.law` choices
-and drill_twin.models.ancf_excitation read the table.
+and drill_twin.models.ancf_excitation read the table. Every law's residual kernel is
+f(off, t, y, yp, fixed, ex, g, res) and its band-Jacobian kernel f(off, t, y, yp, fixed, ex, g, cj, uband, ab),
+t the residual's time (s).
 """
 from __future__ import annotations
 
@@ -36,10 +66,13 @@ from numba import njit
 
 EX_NODE, EX_U, EX_IE, EX_PHASE, EX_N1, EX_N2 = 0, 1, 2, 3, 4, 7
 EX_COLS = 10
+KX_NODE, KX_F, KX_T0, KX_DUR, KX_MODE, KX_DIR, KX_N1, KX_N2, KX_U0, KX_V0, KX_EPS = 0, 1, 2, 3, 4, 5, 6, 9, 12, 13, 14
+KX_COLS = 15
+KICK_MODES = {"angle": 0, "tangential": 1}
 
 
 @njit(cache=True)
-def imbalance_residual(off, y, yp, fixed, ex, g, res):
+def imbalance_residual(off, t, y, yp, fixed, ex, g, res):
     """Add the mass-imbalance terms (module docstring) of every row of ex to res."""
     for p in range(ex.shape[0]):
         i = int(ex[p, EX_NODE])
@@ -64,7 +97,7 @@ def imbalance_residual(off, y, yp, fixed, ex, g, res):
 
 
 @njit(cache=True)
-def imbalance_band_jacobian(off, y, yp, fixed, ex, g, cj, uband, ab):
+def imbalance_band_jacobian(off, t, y, yp, fixed, ex, g, cj, uband, ab):
     """Add d/dy + cj d/dy' of the mass-imbalance terms to the compact band ab[uband + r - c, c]."""
     for p in range(ex.shape[0]):
         i = int(ex[p, EX_NODE])
@@ -98,12 +131,86 @@ def imbalance_band_jacobian(off, y, yp, fixed, ex, g, cj, uband, ab):
                 ab[uband + r - ck, ck] += cj * U * (-s * n1 + c * n2)
 
 
+@njit(cache=True)
+def kick_pulse(t, t0, dur):
+    """s(t) of the raised-cosine pulse (module docstring): 1/2 (1 - cos(2 pi (t - t0) / T)) on [t0, t0 + T]."""
+    if t <= t0 or t >= t0 + dur:
+        return 0.0
+    return 0.5 * (1.0 - np.cos(2.0 * np.pi * (t - t0) / dur))
+
+
+@njit(cache=True)
+def _kick_lateral(off, y, ex, p, i):
+    """(u, v) of node i: its offset from the hole axis in the row's frame (module docstring)."""
+    u, v = ex[p, KX_U0], ex[p, KX_V0]
+    for k in range(3):
+        dk = y[off + 2 * (7 * i + k)]
+        u += dk * ex[p, KX_N1 + k]
+        v += dk * ex[p, KX_N2 + k]
+    return u, v
+
+
+@njit(cache=True)
+def kick_residual(off, t, y, yp, fixed, ex, g, res):
+    """Subtract the kick force f(t) (module docstring) of every row of ex from the force rows of its node."""
+    for p in range(ex.shape[0]):
+        s = kick_pulse(t, ex[p, KX_T0], ex[p, KX_DUR])
+        if s == 0.0:
+            continue
+        i = int(ex[p, KX_NODE])
+        F = ex[p, KX_F] * s
+        if ex[p, KX_MODE] == 0.0:
+            a = ex[p, KX_DIR]
+            c1, c2 = -np.cos(a), -np.sin(a)
+        else:
+            u, v = _kick_lateral(off, y, ex, p, i)
+            rho = np.sqrt(u * u + v * v + ex[p, KX_EPS] ** 2)
+            c1, c2 = -ex[p, KX_DIR] * v / rho, ex[p, KX_DIR] * u / rho
+        for k in range(3):
+            if not fixed[7 * i + k]:
+                res[off + 2 * (7 * i + k) + 1] -= F * (c1 * ex[p, KX_N1 + k] + c2 * ex[p, KX_N2 + k])
+
+
+@njit(cache=True)
+def kick_band_jacobian(off, t, y, yp, fixed, ex, g, cj, uband, ab):
+    """Add d/dy of the kick terms to the compact band ab[uband + r - c, c] (tangential mode only: the fixed
+    direction does not depend on the state, and no mode on y')."""
+    for p in range(ex.shape[0]):
+        s = kick_pulse(t, ex[p, KX_T0], ex[p, KX_DUR])
+        if s == 0.0 or ex[p, KX_MODE] == 0.0:
+            continue
+        i = int(ex[p, KX_NODE])
+        F = ex[p, KX_F] * s * ex[p, KX_DIR]
+        u, v = _kick_lateral(off, y, ex, p, i)
+        rho = np.sqrt(u * u + v * v + ex[p, KX_EPS] ** 2)
+        r3 = rho * rho * rho
+        for k in range(3):
+            if fixed[7 * i + k]:
+                continue
+            n1k, n2k = ex[p, KX_N1 + k], ex[p, KX_N2 + k]
+            dk = -v * n1k + u * n2k
+            fu = F * (n2k / rho - dk * u / r3)  # d f_k / d u
+            fv = F * (-n1k / rho - dk * v / r3)  # d f_k / d v
+            r = off + 2 * (7 * i + k) + 1
+            for j in range(3):
+                c = off + 2 * (7 * i + j)
+                ab[uband + r - c, c] -= fu * ex[p, KX_N1 + j] + fv * ex[p, KX_N2 + j]
+
+
+def kick_impulse_ns(force_n, duration_s):
+    """F T / 2: the impulse of one raised-cosine kick (N s)."""
+    return 0.5 * float(force_n) * float(duration_s)
+
+
 # name -> (residual kernel, band-Jacobian kernel, what it is); "none": no excitation
 EXCITATION_LAWS = {
     "none": (None, None, "no lateral excitation"),
     "mass_imbalance": (imbalance_residual, imbalance_band_jacobian,
                        "eccentric mass m e at stated MDs: centrifugal force m e Omega^2 turning with the pipe's "
                        "spin angle, its inertial coupling and gravity torque"),
+    "lateral_kick": (kick_residual, kick_band_jacobian,
+                     "raised-cosine force pulses at stated MDs: peak force, start, duration, in a fixed direction "
+                     "from the high side or tangential (forward or backward) to the node's lateral offset"),
 }
 
 
@@ -113,4 +220,6 @@ def centrifugal_force_n(mass_kg, eccentricity_m, spin_rad_s):
 
 
 __all__ = ["EXCITATION_LAWS", "EX_COLS", "EX_NODE", "EX_U", "EX_IE", "EX_PHASE", "EX_N1", "EX_N2",
-           "imbalance_residual", "imbalance_band_jacobian", "centrifugal_force_n"]
+           "imbalance_residual", "imbalance_band_jacobian", "centrifugal_force_n", "KX_COLS", "KX_NODE", "KX_F",
+           "KX_T0", "KX_DUR", "KX_MODE", "KX_DIR", "KX_N1", "KX_N2", "KX_U0", "KX_V0", "KX_EPS", "KICK_MODES",
+           "kick_pulse", "kick_residual", "kick_band_jacobian", "kick_impulse_ns"]
