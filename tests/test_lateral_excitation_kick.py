@@ -223,3 +223,87 @@ def test_scene_keys_give_kick_rows_and_reject_bad_values():
         r = dict(raw["excitation"], **{key: val})
         with pytest.raises(ConfigError):
             scene_from_dict(dict(raw, excitation=r), source="test")
+
+
+def test_kick_on_the_whole_rung_pushes_tangentially_to_the_hole_frame_offset_and_its_jacobian_matches():
+    """On an AncfRung from a scene (a 600 m string in a 30 deg hole): at the peak of the pulse the load on each
+    kicked node is F (-v n1 + u n2) / rho backward, with (u, v) the node's offset from the hole axis computed
+    independently by drill_twin.physics.hole_frame (the lateral outputs' frame), and the rung's band Jacobian
+    (kick entries) matches central differences of its residual."""
+    from drill_twin.models.ancf_rung import AncfRung
+    from drill_twin.physics.hole_frame import lateral_coordinates
+    from drill_twin.scene import scene_from_dict
+    from drill_twin.scene.input_gate import load_yaml_file
+
+    raw = load_yaml_file("config/scenes/stick_slip_vertical_5000m.yaml")
+    raw["well"] = {"profile": "build_and_hold", "kickoff_md": "100 m", "build_rate": "6 deg/30m",
+                   "max_inclination": "30 deg", "azimuth": "40 deg", "total_md": "600 m", "station_interval": "10 m"}
+    raw["hole"] = [{"type": "open", "top": "0 m", "bottom": "600 m", "diameter": "8.5 in", "friction": 0.25}]
+    raw["model"].update({"segment_length": "100 m", "bha_segment_length": "60 m", "initial_rotation": True})
+    raw["excitation"] = {"law": "lateral_kick", "md": ["480 m", "540 m"], "force": "3 kN", "start": "0.05 s",
+                         "duration": "0.1 s", "direction": "backward"}
+    m = AncfRung.from_scene(scene_from_dict(raw, source="test"))
+    assert m.excitation.law == "lateral_kick"
+    nodes = m.excitation.ex[:, LX.KX_NODE].astype(int)
+    rng = np.random.default_rng(5)
+    y = m.initial_state()
+    o = m.off
+    y[o:o + 2 * m.nb:2] += 2e-3 * rng.standard_normal(m.nb)  # off the static state, a few mm
+    yp = np.zeros(m.neq)
+    t = 0.1  # the pulse's peak
+
+    def res(tt, yy, pp, on=True):
+        r = np.empty(m.neq)
+        keep = m.excitation
+        if not on:
+            m.excitation = None
+        m.residual(tt, yy, pp, r)
+        m.excitation = keep
+        return r
+
+    load = -(res(t, y, yp) - res(t, y, yp, False))
+    q = m.beam.q_ref + y[o:o + 2 * m.nb:2]
+    x = np.ascontiguousarray(q.reshape(-1, 7)[nodes, :3])
+    out = np.empty((nodes.size, 4))
+    seg = np.zeros(nodes.size, dtype=np.int64)
+    lateral_coordinates(x, m.hole.pts, m.hole.dirs, m.hole.lens, seg, 10 ** 6, np.array([0.0, 0.0, 1.0]),
+                        np.array([1.0, 0.0, 0.0]), out)
+    for p, i in enumerate(nodes):
+        u, v = out[p, 0], out[p, 1]
+        n1, n2 = m.excitation.ex[p, LX.KX_N1:LX.KX_N1 + 3], m.excitation.ex[p, LX.KX_N2:LX.KX_N2 + 3]
+        expect = -3e3 * (-v * n1 + u * n2) / np.sqrt(u * u + v * v + 1e-6)
+        got = load[o + 2 * 7 * i + 1:o + 2 * 7 * i + 6:2]
+        np.testing.assert_allclose(got, expect, rtol=2e-3, atol=2e-3 * 3e3)  # hole polyline vs per-node frame
+    mask = np.ones(m.neq, bool)
+    mask[o + 1:o + 2 * m.nb:2] = False
+    assert np.abs(load[mask]).max() == 0.0  # only force rows
+    assert np.abs(res(0.02, y, yp) - res(0.02, y, yp, False)).max() == 0.0  # before the pulse
+    # band Jacobian of the kick terms against central differences, over the kicked nodes' position columns
+    cj = 250.0
+
+    def band(on):
+        keep = m.excitation
+        if not on:
+            m.excitation = None
+        ab = np.zeros((m.lband + m.uband + 1, m.neq), order="F")
+        m.residual_band_jacobian(t, y, yp, cj, ab)
+        m.excitation = keep
+        return ab
+
+    d_ab = band(True) - band(False)
+    U = m.uband
+    worst, scale = 0.0, 0.0
+    for i in nodes:
+        for k in range(3):
+            j = o + 2 * (7 * i + k)
+            h = 1e-7
+            yy1, yy2 = y.copy(), y.copy()
+            yy1[j] += h
+            yy2[j] -= h
+            col = ((res(t, yy1, yp) - res(t, yy1, yp, False)) - (res(t, yy2, yp) - res(t, yy2, yp, False))) / (2 * h)
+            lo, hi = max(0, j - U), min(m.neq, j + m.lband + 1)
+            assert np.abs(np.delete(col, np.arange(lo, hi))).max(initial=0.0) == 0.0
+            worst = max(worst, float(np.abs(d_ab[U + lo - j:U + hi - j, j] - col[lo:hi]).max()))
+            scale = max(scale, float(np.abs(col).max()))
+    assert scale > 1e4  # F / rho with rho a few mm: the tangent turns fast with the offset
+    assert worst <= 1e-5 * scale
