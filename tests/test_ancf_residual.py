@@ -1,6 +1,9 @@
 """The ANCF string's residual-form Jacobian in compact band storage (drill_twin.physics.ancf_residual) against
 central finite differences of the residual itself, and IDA's band storages (sparse SuperLU_MT, dense user
 array, SUNDIALS' band difference quotients) giving the same trajectory."""
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -9,6 +12,9 @@ from drill_twin.models.ancf_hole import AncfInHole
 from drill_twin.physics import ancf_contact as AC
 from drill_twin.physics import contact as C
 from drill_twin.solve.residual_bdf import ResidualBDF
+
+sys.path.insert(0, str(Path(__file__).parent))
+from residual_jacobian import band_and_central_differences  # noqa: E402
 
 OD, ID, E, RHO, R_HOLE = 0.127, 0.1086, 2.07e11, 7850.0, 0.108
 A = np.pi / 4 * (OD**2 - ID**2)
@@ -43,23 +49,8 @@ def test_band_jacobian_matches_finite_differences_of_the_residual():
     rng = np.random.default_rng(5)
     yp = rng.standard_normal(model.neq)
     cj = 3.7e2
-    ab = np.zeros((model.lband + model.uband + 1, model.neq), order="F")
-    model.residual_band_jacobian(0.3, y, yp, cj, ab)
+    J, fd = band_and_central_differences(model, 0.3, y, yp, cj, h_rel=1e-7)
     U = model.uband
-    J = np.zeros((model.neq, model.neq))
-    for j in range(model.neq):
-        for i in range(max(0, j - U), min(model.neq, j + model.lband + 1)):
-            J[i, j] = ab[U + i - j, j]
-    fd = np.zeros_like(J)
-    r1, r2 = np.empty(model.neq), np.empty(model.neq)
-    for j in range(model.neq):
-        h = 1e-7 * max(1.0, abs(y[j]))
-        for sgn, r in ((1, r1), (-1, r2)):
-            yy, pp = y.copy(), yp.copy()
-            yy[j] += sgn * h
-            pp[j] += sgn * cj * h  # dF/dy + cj dF/dyp as one directional derivative
-            model.residual(0.3, yy, pp, r)
-        fd[:, j] = (r1 - r2) / (2 * h)
     scale = np.abs(fd).max()
     assert np.abs(J - fd).max() <= 1e-5 * scale
     assert np.abs(fd - np.triu(np.tril(fd, U), -model.lband)).max() == 0.0  # nothing outside the band

@@ -9,6 +9,9 @@ independent references:
 - with the wall inside that circle and wall friction, the classifier reads forward synchronous whirl on the
   wall (pure imbalance, no backward whirl).
 """
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -20,6 +23,9 @@ from drill_twin.physics import contact as C
 from drill_twin.physics.lateral_excitation import EXCITATION_LAWS
 from drill_twin.physics.whirl import whirl_indicators
 from drill_twin.solve.residual_bdf import ResidualBDF
+
+sys.path.insert(0, str(Path(__file__).parent))
+from residual_jacobian import band_and_central_differences  # noqa: E402
 
 # a 6.5 in x 2.8125 in drill collar
 OD, ID, E, RHO = 0.1651, 0.0714, 2.07e11, 7850.0
@@ -75,23 +81,7 @@ def test_imbalance_band_jacobian_matches_central_differences_of_the_residual():
         keep = model.excitation
         if not ex_on:
             model.excitation = None
-        ab = np.zeros((model.lband + model.uband + 1, model.neq))
-        model.residual_band_jacobian(0.1, y, yp, cj, ab)
-        J = np.zeros((model.neq, model.neq))
-        U = model.uband
-        for j in range(model.neq):
-            for i in range(max(0, j - U), min(model.neq, j + model.lband + 1)):
-                J[i, j] = ab[U + i - j, j]
-        fd = np.zeros_like(J)
-        r1, r2 = np.empty(model.neq), np.empty(model.neq)
-        for j in range(model.neq):
-            h = 1e-6 * max(1.0, abs(y[j]))
-            for sgn, r in ((1, r1), (-1, r2)):
-                yy, pp = y.copy(), yp.copy()
-                yy[j] += sgn * h
-                pp[j] += sgn * cj * h
-                model.residual(0.1, yy, pp, r)
-            fd[:, j] = (r1 - r2) / (2 * h)
+        J, fd = band_and_central_differences(model, 0.1, y, yp, cj, h_rel=1e-6)
         model.excitation = keep
         return J, fd
 

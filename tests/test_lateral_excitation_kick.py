@@ -9,6 +9,9 @@ independent references:
 - the band Jacobian of the tangential kick against central differences of the residual;
 - the scene keys: units, defaults, one-line ConfigError on bad values.
 """
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -19,6 +22,9 @@ from drill_twin.physics import ancf_contact as AC
 from drill_twin.physics import contact as C
 from drill_twin.physics import lateral_excitation as LX
 from drill_twin.solve.residual_bdf import ResidualBDF
+
+sys.path.insert(0, str(Path(__file__).parent))
+from residual_jacobian import band_and_central_differences  # noqa: E402
 
 OD, ID, E, RHO = 0.1651, 0.0714, 2.07e11, 7850.0
 A = np.pi / 4 * (OD**2 - ID**2)
@@ -124,23 +130,7 @@ def test_tangential_kick_band_jacobian_matches_central_differences():
         keep = model.excitation
         if not on:
             model.excitation = None
-        ab = np.zeros((model.lband + model.uband + 1, model.neq))
-        model.residual_band_jacobian(t, y, yp, cj, ab)
-        U = model.uband
-        J = np.zeros((model.neq, model.neq))
-        for j in range(model.neq):
-            for i in range(max(0, j - U), min(model.neq, j + model.lband + 1)):
-                J[i, j] = ab[U + i - j, j]
-        fd = np.zeros_like(J)
-        r1, r2 = np.empty(model.neq), np.empty(model.neq)
-        for j in range(model.neq):
-            h = 1e-7
-            for sg, r in ((1, r1), (-1, r2)):
-                yy, pp = y.copy(), yp.copy()
-                yy[j] += sg * h
-                pp[j] += sg * cj * h
-                model.residual(t, yy, pp, r)
-            fd[:, j] = (r1 - r2) / (2 * h)
+        J, fd = band_and_central_differences(model, t, y, yp, cj, h_rel=1e-7)
         model.excitation = keep
         return J, fd
 
