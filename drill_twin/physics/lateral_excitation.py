@@ -64,10 +64,23 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-EX_NODE, EX_U, EX_IE, EX_PHASE, EX_N1, EX_N2 = 0, 1, 2, 3, 4, 7
-EX_COLS = 10
-KX_NODE, KX_F, KX_T0, KX_DUR, KX_MODE, KX_DIR, KX_N1, KX_N2, KX_U0, KX_V0, KX_EPS = 0, 1, 2, 3, 4, 5, 6, 9, 12, 13, 14
-KX_COLS = 15
+
+
+def column_offsets(*widths):
+    """Offsets of consecutive column groups of the given widths, and the total column count last: a
+    parameter row's layout from its field list, not by hand numbering."""
+    out, at = [], 0
+    for w in widths:
+        out.append(at)
+        at += int(w)
+    return (*out, at)
+
+
+# mass_imbalance rows: node, U = m e, I_e = m e^2, phase, n1 (3), n2 (3)
+EX_NODE, EX_U, EX_IE, EX_PHASE, EX_N1, EX_N2, EX_COLS = column_offsets(1, 1, 1, 1, 3, 3)
+# lateral_kick rows: node, peak force, start, duration, mode, angle or sense, n1 (3), n2 (3), u0, v0, eps
+(KX_NODE, KX_F, KX_T0, KX_DUR, KX_MODE, KX_DIR, KX_N1, KX_N2, KX_U0, KX_V0, KX_EPS,
+ KX_COLS) = column_offsets(1, 1, 1, 1, 1, 1, 3, 3, 1, 1, 1)
 KICK_MODES = {"angle": 0, "tangential": 1}
 
 
