@@ -3,7 +3,10 @@ the hole, frictionless) against closed forms: a helix laid on the wall at 2.2 F_
 has the helix's wall force r_c F^2 / (4 E I) (Mitchell) and the pitch pi sqrt(8 E I / F) (Lubinski et al.; the
 held ends fix a whole number of turns); unloaded in steps, the helix persists down to Chen's 2 sqrt(2)
 sqrt(E I w / r) within 10 %: the unloading variant (Wu & Juvkam-Wold 1993), which Chen's load matches; loaded, the pipe
-stays on sinusoids, but the helix is the lower-energy state above a crossover within 10 % of Chen."""
+stays on sinusoids, but the helix is the lower-energy state above a crossover within 10 % of Chen; on the slow
+loading ramp in time the pipe snaps from sinusoids into a helix at Wu & Juvkam-Wold's loading load 2 (2 sqrt(2) - 1)
+sqrt(E I w / r) = 1.828 F_DP, well above Chen's: Chen's load is where the helix can last (unloading), not where it
+forms on loading."""
 import numpy as np
 import pytest
 
@@ -49,3 +52,16 @@ def test_helix_becomes_the_lower_energy_state_within_10_percent_of_chen():
     assert out["crossover"] is not None
     assert out["crossover"] == pytest.approx(out["chen"], rel=0.10)
     assert out["crossover"] < out["wjw"]
+
+
+@pytest.mark.slow
+def test_slow_loading_ramp_snaps_into_a_helix_at_the_wu_juvkam_wold_loading_load():
+    """The ramp in time (IDA, 60 deg hole, 120 m, frictionless, 0.023 F_DP/s from the stable sinusoid at 1.1 F_DP):
+    the first helical sample within 5 % of Wu & Juvkam-Wold's loading load 1.828 F_DP (measured 1.870 F_DP, the
+    sample before 1.847 sinusoidal), and nothing helical within 20 % of Chen's 1.414 F_DP on the way up.
+    About 3.5 min of CPU: the snap itself costs most of it."""
+    out = HO.dynamic_ramp(stop_past=0.0, echo=lambda *_: None)
+    assert out["onset"] is not None, out["rows"][-3:]
+    assert out["onset"] == pytest.approx(out["wjw"], rel=0.05)
+    assert out["last_straight"] > 1.2 * out["chen"]
+    assert all(not hel for _, ratio, hel in out["rows"] if ratio < out["onset"] - 1e-9)

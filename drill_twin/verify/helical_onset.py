@@ -185,11 +185,11 @@ def energy_crossover(step=0.05, top_ratio=2.2, n_el=60, L=2.0, k=5.0e7, echo=pri
 
 
 def dynamic_ramp(duration_s=60.0, start_ratio=1.1, end_ratio=2.5, mass_damping=1.0, wall_damping=2000.0, n_el=60,
-                 L=2.0, k=5.0e7, sample_s=1.0, echo=print):
+                 L=2.0, k=5.0e7, sample_s=1.0, stop_past=0.1, echo=print):
     """The slow compression ramp in time: from the stable sinusoid at start_ratio F_DP (energy descent) the end load
     raised linearly to end_ratio over duration_s, the pipe's dynamics integrated by IDA (drill_twin.solve.residual_bdf,
     order <= 2) with mass-proportional damping mass_damping (1/s) and the wall's damping wall_damping (N s/m, eq. 13
-    with e2 = 1, e3 = 0), the helical ranges read every sample_s; stops 0.1 F_DP past the first helix.
+    with e2 = 1, e3 = 0), the helical ranges read every sample_s; stops stop_past F_DP past the first helix.
     {"onset": F / F_DP of the first sample with a helical range (None: none up to end_ratio), "last_straight": the
     sample before it, "chen", "wjw", "rows": [(t, F / F_DP, helical ranges)]}. Costly where the pipe snaps (minutes)."""
     from drill_twin.solve.residual_bdf import ResidualBDF
@@ -237,7 +237,7 @@ def dynamic_ramp(duration_s=60.0, start_ratio=1.1, end_ratio=2.5, mass_damping=1
             onset = ratio
         elif onset is None:
             before = ratio
-        if onset is not None and ratio > onset + 0.1:
+        if onset is not None and ratio >= onset + stop_past:
             break
     return {"onset": onset, "last_straight": before, "chen": float(chen_helical_n(E * I, WB, INC, CLR) / f_dp),
             "wjw": 2 * np.sqrt(2) - 1, "rows": rows}
