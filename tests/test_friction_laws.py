@@ -20,14 +20,24 @@ def test_slots_agree_with_the_kernel_and_every_law_is_dispatched():
     p[K.P_MU_S], p[K.P_MU_K], p[K.P_W_STRIBECK], p[K.P_W_STICK], p[K.P_TAU_STICK] = 0.3, 0.1, 0.5, 0.01, 1e-3
     p[FL.P_DWELL_GAIN], p[FL.P_DWELL_TIME], p[FL.P_DWELL_SLIP] = 0.02, 0.01, 1e-3
     p[FL.P_BRISTLE_K], p[FL.P_BRISTLE_C], p[FL.P_VISCOUS] = 50.0, 0.1, 3.0
+    p[FL.P_DAMPING_SPEED] = 0.5
     for name, row in FL.BIT_FRICTION_LAWS.items():
         p[K.P_BIT_LAW] = FL.law_code(name)
         assert FL.law_state(p) == row.state
+        assert FL.law_states(p) == tuple(s for s in (row.state, row.state2) if s)
         for w, t_app, z in ((0.0, 50.0, 0.0), (0.003, -20.0, 0.3), (2.0, 10.0, 1e-3), (-1.0, 0.0, 2.0)):
-            assert FL.bit_friction_state_call(1e4, w, t_app, 2.0, p, z) == row.law.py_func(1e4, w, t_app, 2.0, p, z)
-            assert FL.bit_friction_call(1e4, w, t_app, 2.0, p, z) == row.law.py_func(1e4, w, t_app, 2.0, p, z)[0]
+            z2 = 0.7 * z
+            if row.state2:  # two states: (torque, dz/dt, dz2/dt)
+                ref = row.law.py_func(1e4, w, t_app, 2.0, p, z, z2)
+                assert FL.bit_friction_states_call(1e4, w, t_app, 2.0, p, z, z2) == ref
+                assert FL.bit_friction_state_call(1e4, w, t_app, 2.0, p, z) == row.law.py_func(1e4, w, t_app, 2.0, p, z, 0.0)[:2]
+                continue
+            ref = row.law.py_func(1e4, w, t_app, 2.0, p, z)
+            assert FL.bit_friction_state_call(1e4, w, t_app, 2.0, p, z) == ref
+            assert FL.bit_friction_states_call(1e4, w, t_app, 2.0, p, z, z2) == ref + (0.0,)
+            assert FL.bit_friction_call(1e4, w, t_app, 2.0, p, z) == ref[0]
             if not row.state:
-                assert row.law.py_func(1e4, w, t_app, 2.0, p, z)[1] == 0.0, name
+                assert ref[1] == 0.0, name
     with pytest.raises(KeyError, match="known: eq19, karnopp"):
         FL.law_code("elastoplastic")
 
@@ -380,3 +390,159 @@ def test_lugre_pendulum_creeps_below_the_static_limit_breaks_away_near_it_slides
     np.testing.assert_allclose(tq[fast], t_k, rtol=0.01 if sigma0 < 1e4 else 0.02)
     again = t > t[moving[0]] + 1.2 * np.pi / wn
     assert np.max(np.abs(w[again])) < 1e-3  # caught again: creeping, not sliding
+
+
+# lugre_dwell: LuGre whose static level rises with the time at rest and saturates (Armstrong-Helouvry's rising
+# static friction on the bristle law): mu_static(theta) = mu_s + dmu (1 - exp(-theta / tau))
+RISE_LUGRE = (0.1, 0.5, 1e-3)  # dmu, tau (s), D_c (rad)
+
+
+def _lugre_dwell_prm(sigma=LUGRE, w_s=0.5, w_stick=W_STICK_LUGRE, rise=RISE_LUGRE):
+    p = _lugre_prm(sigma, w_s=w_s, w_stick=w_stick)
+    p[K.P_BIT_LAW] = FL.law_code("lugre_dwell")
+    p[FL.P_DWELL_GAIN], p[FL.P_DWELL_TIME], p[FL.P_DWELL_SLIP] = rise
+    return p
+
+
+def _aged_level(theta, rise=RISE_LUGRE):
+    dmu, tau, _dc = rise
+    return MU_S + dmu * (1.0 - np.exp(-theta / tau))
+
+
+def test_lugre_dwell_ages_at_rest_slides_on_the_aged_curve_and_is_lugre_without_rise():
+    """At rest: dz/dt = 0 for any z (TOB = W r sigma0 z, the static equilibrium) and the contact age grows as
+    the dwell time (dtheta/dt = 1); the largest deflection a bristle reaches from rest, mu_static(theta) /
+    sigma0, rises with the age: 63 % of dmu after tau, saturated at mu_s + dmu. Steady sliding (z = sign(w)
+    g / sigma0): TOB = W r g(w, theta) sign(w) + sigma2 w with g = mu_k + (mu_static(theta) - mu_k)
+    exp(-|w| / w_s), and theta relaxes as 1 - |w| theta / D_c. dmu = 0: the lugre law bit for bit (torque
+    and dz/dt, any age). The speed-faded damping: sigma1 exp(-(w / w_d)^2)."""
+    sigma0, sigma1, sigma2 = 400.0, 0.5, 30.0
+    w_s = 0.5
+    dmu, tau, dc = RISE_LUGRE
+    p = _lugre_dwell_prm((sigma0, sigma1, sigma2), w_s=w_s)
+    law = FL.bit_friction_states_call
+    for theta in (0.0, 0.1, tau, 3.0, 1e6):
+        for z in (0.0, 1e-4, -2e-4, 0.9 * _aged_level(theta) / sigma0):
+            tq, dz, dth = law(WOB, 0.0, 55.0, J_BIT, p, z, theta)
+            assert dz == 0.0 and dth == 1.0
+            assert tq == pytest.approx(WOB * R_B * sigma0 * z, rel=1e-14, abs=1e-12)
+    assert FL.lugre_dwell_level(tau, p) == pytest.approx(MU_S + dmu * (1 - np.exp(-1.0)), rel=1e-14)
+    assert FL.lugre_dwell_level(1e6, p) == pytest.approx(MU_S + dmu, rel=1e-14)
+    assert FL.lugre_dwell_level(0.0, p) == MU_S
+    for w, theta in ((0.05, 2.0), (-0.3, 0.01), (1.0, dc / 1.0), (-20.0, 0.3)):
+        g = MU_K + (_aged_level(theta) - MU_K) * np.exp(-abs(w) / w_s)
+        z = np.sign(w) * g / sigma0
+        tq, dz, dth = law(WOB, w, 0.0, J_BIT, p, z, theta)
+        assert abs(dz) < 1e-9 * abs(w)
+        assert tq == pytest.approx(WOB * R_B * g * np.sign(w) + sigma2 * w, rel=1e-9)
+        assert dth == pytest.approx(1.0 - abs(w) * theta / dc, rel=1e-9)
+    # no rise: lugre exactly
+    q = _lugre_prm((sigma0, sigma1, sigma2), w_s=w_s)
+    p[FL.P_DWELL_GAIN] = 0.0
+    for w, z, theta in ((0.0, 3e-4, 0.0), (1e-3, 2e-4, 5.0), (-0.4, -1e-4, 0.02), (7.0, 5e-4, 1e3)):
+        assert law(WOB, w, 0.0, J_BIT, p, z, theta)[:2] == FL.bit_friction_state_call(WOB, w, 0.0, J_BIT, q, z)
+    # the bristle damping faded with the speed (both laws): sigma1 exp(-(w / w_d)^2)
+    for pp in (p, q):
+        pp[FL.P_DAMPING_SPEED] = 0.2
+        for w, z in ((0.1, 1e-4), (-0.3, 2e-4), (0.0, 1e-4)):
+            g = MU_K + (MU_S - MU_K) * np.exp(-abs(w) / w_s)
+            dz = w - sigma0 * abs(w) * z / g
+            tq = FL.bit_friction_state_call(WOB, w, 0.0, J_BIT, pp, z)[0]
+            assert tq == pytest.approx(WOB * R_B * (sigma0 * z + sigma1 * np.exp(-(w / 0.2) ** 2) * dz) + sigma2 * w,
+                                       rel=1e-9)
+
+
+def test_lugre_dwell_scene_keys_and_the_model_layout():
+    import yaml
+
+    from drill_twin.scene import scene_from_dict
+    from drill_twin.twin import Twin
+    from tests.test_twin_core import SCENES
+
+    raw = yaml.safe_load((SCENES / "ritto_testrig.yaml").read_text())
+    raw["bit_rock"].update({"friction_law": "lugre_dwell", "mu_s": 0.1, "mu_k": 0.02, "bristle_stiffness": "20 1/rad",
+                            "bristle_damping": "0.05 s/rad", "dwell_gain": 0.03, "dwell_time": "50 ms",
+                            "dwell_slip": "2 mrad", "bristle_damping_velocity": "0.3 rad/s"})
+    twin = Twin.from_scene(scene_from_dict(raw))
+    p, m = twin.model.prm, twin.model
+    assert (p[FL.P_DWELL_GAIN], p[FL.P_DWELL_TIME], p[FL.P_DWELL_SLIP], p[FL.P_DAMPING_SPEED]) == pytest.approx(
+        (0.03, 0.05, 2e-3, 0.3))
+    # both states by name, after the bit's unknowns, their indices in the kernel's slots; the band grows by two
+    z, th = m.OFFSETS["bit_bristle_deflection"], m.OFFSETS["bit_contact_age"]
+    assert (z, th) == (m.neq - 2, m.neq - 1) and (p[FL.P_BIT_STATE], p[FL.P_BIT_STATE2]) == (z, th)
+    assert m.lband == m.uband == K.LBAND + 2
+    for key, val, match in (("mu_k", 0.0, "bit_rock.mu_k.*lugre_dwell.*mu_k > 0"), ("mu_s", 0.01, "bit_rock.mu_s.*below"),
+                            ("dwell_gain", -0.01, "bit_rock.dwell_gain"), ("dwell_time", "0 s", "bit_rock.dwell_time"),
+                            ("dwell_slip", "-1 mrad", "bit_rock.dwell_slip"),
+                            ("bristle_damping_velocity", "-1 rad/s", "bit_rock.bristle_damping_velocity")):
+        bad = yaml.safe_load(yaml.safe_dump(raw))
+        bad["bit_rock"][key] = val
+        with pytest.raises(ConfigError, match=match):
+            Twin.from_scene(scene_from_dict(bad))
+
+
+def _lugre_dwell_fold(sigma0, theta, w_s):
+    """The pendulum's quasi-static creep curve (_lugre_creep_curve) at contact age theta: T(w) = W r g(w, theta)
+    (1 - k (Omega / w - 1) / (sigma0 W r)); returns (T(w), its fold torque)."""
+    from scipy.optimize import minimize_scalar
+
+    wr = WOB * R_B
+    mu_top = _aged_level(theta)
+
+    def torque(w):
+        return wr * (MU_K + (mu_top - MU_K) * np.exp(-w / w_s)) * (1 - K_T * (OMEGA_RISE / w - 1) / (sigma0 * wr))
+
+    res = minimize_scalar(lambda x: -torque(np.exp(x)), bounds=(np.log(1e-9), np.log(w_s)), method="bounded",
+                          options={"xatol": 1e-10})
+    return torque, float(-res.fun)
+
+
+OMEGA_RISE = 1.0  # rad/s: the wound-up torque k Omega t reaches the un-aged limit after 0.75 s, the aged one later
+
+
+@pytest.mark.slow
+def test_lugre_dwell_pendulum_holds_above_the_unaged_limit_breaks_away_at_the_aged_one():
+    """Torsional pendulum from rest, top at Omega = 1 rad/s, lugre_dwell with a stiff bristle (sigma0 1e5 /rad,
+    10 % of critical damping), dmu 0.1, tau 0.5 s: stuck, the contact ages as the dwell time, so the bit creeps
+    (|w| ~ 1e-5 rad/s) on the quasi-static curve of the aged level while the shaft winds past lugre's limit
+    W r mu_s = 300 N m; it breaks away at t_b where k Omega t_b = the aged curve's fold T_b(t_b) (closed form:
+    T_b(theta) the maximum over w of W r g(w, theta) (1 - k (Omega / w - 1) / (sigma0 W r)), 0.97 W r
+    mu_static(theta) = 384 N m here: the Stribeck decay over 0.01 rad/s), within 1 % in torque and 2 % in time
+    (371 N m after 0.93 s; un-aged lugre lets go at 291 N m after 0.74 s); it then slides at the kinetic torque,
+    and the slip resets the age."""
+    from scipy.integrate import cumulative_trapezoid
+    from scipy.optimize import brentq
+
+    sigma0, w_s = 1.0e5, 0.01
+    sigma1 = 0.1 * 2 * np.sqrt(sigma0 * J_BIT / (WOB * R_B))
+    twin = pendulum(law="lugre_dwell", omega=OMEGA_RISE, w_stribeck=w_s, bristle=(sigma0, sigma1, 0.0),
+                    dwell=RISE_LUGRE, w_stick=W_STICK_LUGRE)
+    model = twin.model
+    assert model.lband == K.LBAND + 2
+    t_s, t_k = WOB * R_B * MU_S, WOB * R_B * MU_K
+    t_b = brentq(lambda t: K_T * OMEGA_RISE * (t - 1e-3) - _lugre_dwell_fold(sigma0, t, w_s)[1], 0.1, 10.0)
+    t_brk = K_T * OMEGA_RISE * (t_b - 1e-3)
+    assert t_brk > 1.2 * t_s  # the ageing matters here
+    rec = twin.run(t_b + 0.8)
+    t, w, tq = rec["t_s"], rec["bit_rpm"] * np.pi / 30, rec["bit_torque_nm"]
+    phi = cumulative_trapezoid(w, t, initial=0.0)
+    moving = np.flatnonzero(w > 0.05)
+    held = (t > 0.1) & (t < 0.95 * t_b)
+    assert held.sum() > 100 and tq[held].max() > 1.1 * t_s  # held above lugre's un-aged limit
+    assert np.max(np.abs(w[held])) < 1e-4
+    for ti, qi, wi in zip(t[held][::10], tq[held][::10], w[held][::10]):  # creeping on the aged curve
+        torque, fold = _lugre_dwell_fold(sigma0, ti, w_s)
+        if qi < 0.9 * fold:
+            w_lo = 0.5 * K_T * OMEGA_RISE / (K_T + sigma0 * WOB * R_B)
+            wq = brentq(lambda x: torque(x) - qi, w_lo, 1e-3)
+            assert wi == pytest.approx(wq, rel=0.05)
+    np.testing.assert_allclose(tq[held], K_T * (OMEGA_RISE * (t[held] - 1e-3) - phi[held]), rtol=2e-3, atol=0.05)
+    assert t[moving[0]] == pytest.approx(t_b, rel=0.02)
+    assert tq.max() == pytest.approx(t_brk, rel=0.01)  # the aged break-away torque
+    wn = np.sqrt(K_T / J_BIT)
+    slip = (t > t[moving[0]]) & (t < t[moving[0]] + np.pi / wn * 0.9)
+    fast = slip & (w > 1.0)
+    assert fast.sum() > 10
+    assert np.median(tq[fast]) == pytest.approx(t_k, rel=0.005)  # slides at the kinetic torque
+    age = twin.y[model.OFFSETS["bit_contact_age"]]
+    assert 0.0 < age < t[-1] - t[moving[0]]  # the slip made the contact forget its age

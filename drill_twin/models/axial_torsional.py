@@ -73,10 +73,10 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
         raise ConfigError("bit_rock.friction_law", exc.args[0]) from None
     for slot, attr in FL.SCENE_PARAMS.items():
         p[slot] = getattr(br, attr)
-    if br.friction_law in ("karnopp", "karnopp_dwell", "karnopp_rising", "lugre") and br.mu_s < br.mu_k:
+    if br.friction_law in ("karnopp", "karnopp_dwell", "karnopp_rising", "lugre", "lugre_dwell") and br.mu_s < br.mu_k:
         raise ConfigError("bit_rock.mu_s", f"static friction {br.mu_s:g} is below the kinetic mu_k {br.mu_k:g}")
-    if br.friction_law == "lugre" and not br.mu_k > 0.0:
-        raise ConfigError("bit_rock.mu_k", f"the lugre law needs a kinetic friction mu_k > 0 (got {br.mu_k:g}): "
+    if br.friction_law in ("lugre", "lugre_dwell") and not br.mu_k > 0.0:
+        raise ConfigError("bit_rock.mu_k", f"the {br.friction_law} law needs a kinetic friction mu_k > 0 (got {br.mu_k:g}): "
                                            "its bristle relaxes as |w| / g(w), g -> mu_k")
     try:
         p[K.P_WALL_LAW] = WL.law_code(mod.wall_friction_law)
@@ -145,13 +145,16 @@ class AxialTorsionalModel(RigInputs):
         self.bit = K.TOP + K.NODE * self.n_el
         # unknowns by name beyond the node layout: the bit friction law's own state, when it has one, after
         # the bit's unknowns (5 from the bit speed it depends on, so the band grows by one)
+        # (a second state after the first: 6 from the bit speed, the band grows by two)
         self.OFFSETS = {}
-        law_state = FL.law_state(self.prm)
-        if law_state:
-            self.OFFSETS[law_state] = self.neq
-            self.neq += 1
-            self.lband = self.uband = K.LBAND + 1
-        self.prm[K.P_BIT_STATE] = float(self.OFFSETS.get(law_state, 0))
+        states = FL.law_states(self.prm)
+        for slot, name in zip((K.P_BIT_STATE, K.P_BIT_STATE2), states + ("", "")):
+            self.prm[slot] = 0.0
+            if name:
+                self.OFFSETS[name] = self.neq
+                self.prm[slot] = float(self.neq)
+                self.neq += 1
+        self.lband = self.uband = K.LBAND + len(states)
         self.initial = initial or InitialCondition()
         self.hole_depth0_m = float(self.node_md_m[-1] if hole_depth_m is None else hole_depth_m)
         self.inp = np.zeros(4 * K.IN_COUNT)
@@ -270,6 +273,8 @@ class AxialTorsionalModel(RigInputs):
             y[self.OFFSETS["bit_contact_age"]] = p[FL.P_DWELL_SLIP] / abs(w) if w != 0 else 0.0
         if "bit_bristle_deflection" in self.OFFSETS:  # lugre: steady sliding deflection z with dz/dt = 0, 0 at rest
             g, speed = FL.lugre_stribeck(w, p)
+            if "bit_contact_age" in self.OFFSETS:  # lugre_dwell: the Stribeck curve from the steady age's level
+                g, speed = FL.lugre_stribeck_from(w, p, FL.lugre_dwell_level(y[self.OFFSETS["bit_contact_age"]], p))
             y[self.OFFSETS["bit_bristle_deflection"]] = w * g / (p[FL.P_BRISTLE_K] * speed) if w != 0 else 0.0
         for k, val in ((K.IN_V_HOOK, 0.0), (K.IN_VOLT, self.steady_voltage_v), (K.IN_W_SET, w), (K.IN_W_SURF, w),
                        (K.IN_WOB, wob)):

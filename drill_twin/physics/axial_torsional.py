@@ -7,7 +7,8 @@ I motor current, e_int PI-controller integral, d_line drill-line stretch; per no
 (m/s, + down) and angular velocity w_i (rad/s); per element i (node i to i+1) stretch e_i (m) and twist
 psi_i = phi_(i+1) - phi_i (rad); at the bit the unit vector (c, s) = (cos, sin)(n_lobes phi_bit), the gap
 bit MD - hole-bottom MD and the drilled length; z the bit friction law's own state when it has one
-(friction_laws.BitLaw.state; its index in prm[P_BIT_STATE], half-bandwidth then 5: it is 5 from w_n). Strain-type unknowns (stretch, twist, gap) stay small
+(friction_laws.BitLaw.state; its index in prm[P_BIT_STATE], half-bandwidth then 5: it is 5 from w_n) and its
+second state after it when it has two (BitLaw.state2, prm[P_BIT_STATE2], half-bandwidth 6). Strain-type unknowns (stretch, twist, gap) stay small
 however far the string turns or moves, so CVODE's relative tolerance acts on what matters.
 
 Element forces: F = EA/L e + c_int de/dt (tension +), T = GJ/L psi + c_int dpsi/dt. Node i:
@@ -34,8 +35,8 @@ import numpy as np
 from numba import njit
 
 from drill_twin.physics.bit_rock import lobe_profile, rop, wob_static
-from drill_twin.physics.friction_laws import (N_SLOTS, P_BIT_LAW, P_BIT_STATE, P_MU_K, P_MU_S,  # noqa: F401
-                                              P_TAU_STICK, P_W_STICK, P_W_STRIBECK, bit_friction_state)
+from drill_twin.physics.friction_laws import (N_SLOTS, P_BIT_LAW, P_BIT_STATE, P_BIT_STATE2, P_MU_K,  # noqa: F401
+                                              P_MU_S, P_TAU_STICK, P_W_STICK, P_W_STRIBECK, bit_friction_states)
 from drill_twin.physics.hoist import MODE_KINEMATIC as HOIST_KINEMATIC
 from drill_twin.physics.hoist import line_force
 from drill_twin.physics.kernel_cache import drop_stale_cache
@@ -110,9 +111,9 @@ P_LIM_SMOOTH = 32  # corner width of the smooth current limit, fraction of (R + 
 P_TAU_LIM = 33  # time constant of the current-limit loop, s
 P_CONTACT_LIVE = 34  # 1: N_i from the live axial force; 0: frozen at N_FN
 P_FN_EPS = 35  # smoothing of |F d + W| near zero, N
-# P_BIT_LAW .. P_BIT_STATE = 36 .. 45: the bit friction law, its parameters and the index of its state in y
-#   (physics.friction_laws; 0: none)
-# P_WALL_LAW .. P_WALL_TAU_STICK = 46 .. 48: the wall friction law and its parameters (physics.wall_friction_laws)
+# P_BIT_LAW .. friction_laws.N_SLOTS - 1 = 36 ..: the bit friction law, its parameters and the indices of its
+#   states in y (physics.friction_laws; 0: none)
+# P_WALL_LAW .. P_WALL_TAU_STICK = friction_laws.N_SLOTS + 0 .. 2: the wall friction law and its parameters (physics.wall_friction_laws)
 P_WOB_IMPOSED = WALL_SLOTS  # 1: the WOB is the input IN_WOB (e.g. a measured one), not the contact law
 P_COLS = P_WOB_IMPOSED + 1
 # --- inputs (inp): IN_COUNT inputs x [old, new, t0, t1]: linear ramp old -> new over [t0, t1] ---
@@ -295,6 +296,7 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
             if prm[P_S0] == 0.0:
                 nl = 0.0  # flat bottom: the lobe phase is not needed, do not make the solver track it
             zi = int(prm[P_BIT_STATE])
+            zi2 = int(prm[P_BIT_STATE2])
             relax = 1.0 - (c * c + s * s)
             yd[bit + 2] = -nl * w * s + relax * c
             yd[bit + 3] = nl * w * c + relax * s
@@ -313,12 +315,16 @@ def evaluate(t, y, yd, nodes, elems, prm, inp, diag):
                     wob = max(wob_in, 0.0)
                     rate = rop(wob, w, prm[P_K_ROP], prm[P_WOB0], prm[P_W_EPS])
                     dgap = v - rate
-                tq_bit, dz = bit_friction_state(wob, w, t_app, nodes[n, N_J], prm, y[zi] if zi > 0 else 0.0)
+                tq_bit, dz, dz2 = bit_friction_states(wob, w, t_app, nodes[n, N_J], prm, y[zi] if zi > 0 else 0.0,
+                                                      y[zi2] if zi2 > 0 else 0.0)
             else:
                 dgap = v
                 dz = 0.0
+                dz2 = 0.0
             if zi > 0:  # the law's own state (the model adds it after the bit's unknowns)
                 yd[zi] = dz
+            if zi2 > 0:  # its second state, after the first
+                yd[zi2] = dz2
             yd[bit + 4] = dgap
             yd[bit + 5] = rate
             fsum -= wob

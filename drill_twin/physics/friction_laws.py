@@ -132,7 +132,9 @@ P_BIT_STATE = 45  # index of the law's state in the rung's y (0: the law has non
 P_BRISTLE_K = 46  # sigma0: bristle stiffness, friction coefficient per rad of deflection, 1/rad (lugre)
 P_BRISTLE_C = 47  # sigma1: bristle damping, s/rad (lugre)
 P_VISCOUS = 48  # sigma2: viscous friction, N m s/rad (lugre)
-N_SLOTS = 49
+P_BIT_STATE2 = 49  # index of the law's second state in the rung's y (0: none; set by the rung)
+P_DAMPING_SPEED = 50  # w_d: speed over which the bristle damping fades, sigma1 exp(-(w / w_d)^2), rad/s (0: constant)
+N_SLOTS = 51
 # slot <- attribute of the scene's bit_rock section (scene/twin_sections.py), filled by the model for every
 # law (eq. 19's mu_d, a1, a2, velocity_scale are filled with the rest of bit_rock)
 SCENE_PARAMS = {
@@ -147,6 +149,7 @@ SCENE_PARAMS = {
     P_BRISTLE_K: "bristle_stiffness_1_rad",
     P_BRISTLE_C: "bristle_damping_s_rad",
     P_VISCOUS: "viscous_friction_nm_s_rad",
+    P_DAMPING_SPEED: "bristle_damping_velocity_rad_s",
 }
 
 
@@ -205,11 +208,31 @@ def karnopp_rising(wob_n, w, t_app, j, p, z):
 
 
 @njit(cache=True, inline="always")
-def lugre_stribeck(w, p):
-    """g(w) of the lugre law: mu_k + (mu_s - mu_k) exp(-|w|_e / w_s), with karnopp_dwell's smooth |w|_e."""
+def lugre_stribeck_from(w, p, mu_top):
+    """g(w) of the lugre laws from the static level mu_top: mu_k + (mu_top - mu_k) exp(-|w|_e / w_s), with
+    karnopp_dwell's smooth |w|_e; returns (g, |w|_e)."""
     eps = 0.01 * p[P_W_STICK]
     speed = w * w / np.sqrt(w * w + eps * eps)
-    return p[P_MU_K] + (p[P_MU_S] - p[P_MU_K]) * np.exp(-speed / p[P_W_STRIBECK]), speed
+    return p[P_MU_K] + (mu_top - p[P_MU_K]) * np.exp(-speed / p[P_W_STRIBECK]), speed
+
+
+@njit(cache=True, inline="always")
+def lugre_stribeck(w, p):
+    """g(w) of the lugre law: mu_k + (mu_s - mu_k) exp(-|w|_e / w_s), with karnopp_dwell's smooth |w|_e."""
+    return lugre_stribeck_from(w, p, p[P_MU_S])
+
+
+@njit(cache=True, inline="always")
+def _bristle_torque(wob_n, w, p, z, g, speed):
+    """LuGre's state equation and friction torque for the Stribeck level g: (TOB, dz/dt); the bristle damping
+    sigma1 fades with the speed as sigma1 exp(-(w / w_d)^2) when w_d = p[P_DAMPING_SPEED] > 0 (module
+    docstring), constant when w_d = 0."""
+    dz = w - p[P_BRISTLE_K] * speed * z / g
+    sigma1 = p[P_BRISTLE_C]
+    if p[P_DAMPING_SPEED] > 0.0:
+        x = w / p[P_DAMPING_SPEED]
+        sigma1 = sigma1 * np.exp(-x * x) if x * x < 700.0 else 0.0
+    return wob_n * p[P_R_BIT] * (p[P_BRISTLE_K] * z + sigma1 * dz) + p[P_VISCOUS] * w, dz
 
 
 @njit(cache=True, inline="always")
@@ -217,13 +240,31 @@ def lugre(wob_n, w, t_app, j, p, z):
     """LuGre bristle law (Canudas de Wit et al. 1995; module docstring): z = the bristle deflection
     (rad), dz/dt = w - sigma0 |w|_e z / g(w); TOB = WOB r_b (sigma0 z + sigma1 dz/dt) + sigma2 w."""
     g, speed = lugre_stribeck(w, p)
-    dz = w - p[P_BRISTLE_K] * speed * z / g
-    return wob_n * p[P_R_BIT] * (p[P_BRISTLE_K] * z + p[P_BRISTLE_C] * dz) + p[P_VISCOUS] * w, dz
+    return _bristle_torque(wob_n, w, p, z, g, speed)
+
+
+@njit(cache=True, inline="always")
+def lugre_dwell_level(theta, p):
+    """Static level of lugre_dwell after a contact age theta (s): mu_s + dmu (1 - exp(-theta / tau))."""
+    return p[P_MU_S] + p[P_DWELL_GAIN] * -np.expm1(-max(theta, 0.0) / p[P_DWELL_TIME])
+
+
+@njit(cache=True, inline="always")
+def lugre_dwell(wob_n, w, t_app, j, p, z, theta):
+    """LuGre with a static level that rises with the time at rest and saturates (module docstring): z the
+    bristle deflection (rad), theta the contact age (s, dtheta/dt = 1 - |w|_e theta / D_c);
+    g(w, theta) = mu_k + (mu_s + dmu (1 - exp(-theta / tau)) - mu_k) exp(-|w|_e / w_s). Returns
+    (TOB, dz/dt, dtheta/dt)."""
+    g, speed = lugre_stribeck_from(w, p, lugre_dwell_level(theta, p))
+    tq, dz = _bristle_torque(wob_n, w, p, z, g, speed)
+    return tq, dz, 1.0 - speed * theta / p[P_DWELL_SLIP]
 
 
 class BitLaw(NamedTuple):
-    law: Callable  # numba function (wob_n, w, t_app, j, p, z) -> (torque, dz/dt)
+    law: Callable  # numba function (wob_n, w, t_app, j, p, z) -> (torque, dz/dt); with a second state
+    #               (wob_n, w, t_app, j, p, z, z2) -> (torque, dz/dt, dz2/dt)
     state: str = ""  # name of the law's unknown in the rung's layout; "" when it has none
+    state2: str = ""  # name of its second unknown (after the first); "" when it has none
 
 
 # name -> law; the code the kernel sees is the row's position
@@ -233,23 +274,39 @@ BIT_FRICTION_LAWS = {
     "karnopp_dwell": BitLaw(karnopp_dwell, state="bit_contact_age"),
     "karnopp_rising": BitLaw(karnopp_rising, state="bit_contact_age"),
     "lugre": BitLaw(lugre, state="bit_bristle_deflection"),
+    "lugre_dwell": BitLaw(lugre_dwell, state="bit_bristle_deflection", state2="bit_contact_age"),
 }
 BIT_LAW_CODES = {name: float(i) for i, name in enumerate(BIT_FRICTION_LAWS)}
 
 
 @njit(cache=True, inline="always")
-def bit_friction_state(wob, w, t_app, j, p, z):
-    """The scene's bit friction law (p[P_BIT_LAW], a row of BIT_FRICTION_LAWS): (torque, dz/dt)."""
+def _one_state(tq_dz):
+    return tq_dz[0], tq_dz[1], 0.0
+
+
+@njit(cache=True, inline="always")
+def bit_friction_states(wob, w, t_app, j, p, z, z2):
+    """The scene's bit friction law (p[P_BIT_LAW], a row of BIT_FRICTION_LAWS) with its two state slots:
+    (torque, dz/dt, dz2/dt); a law with one state or none gets z2 and returns dz2/dt = 0."""
     code = p[P_BIT_LAW]
     if code == 1.0:
-        return karnopp(wob, w, t_app, j, p, z)
+        return _one_state(karnopp(wob, w, t_app, j, p, z))
     if code == 2.0:
-        return karnopp_dwell(wob, w, t_app, j, p, z)
+        return _one_state(karnopp_dwell(wob, w, t_app, j, p, z))
     if code == 3.0:
-        return karnopp_rising(wob, w, t_app, j, p, z)
+        return _one_state(karnopp_rising(wob, w, t_app, j, p, z))
     if code == 4.0:
-        return lugre(wob, w, t_app, j, p, z)
-    return eq19(wob, w, t_app, j, p, z)
+        return _one_state(lugre(wob, w, t_app, j, p, z))
+    if code == 5.0:
+        return lugre_dwell(wob, w, t_app, j, p, z, z2)
+    return _one_state(eq19(wob, w, t_app, j, p, z))
+
+
+@njit(cache=True, inline="always")
+def bit_friction_state(wob, w, t_app, j, p, z):
+    """bit_friction_states with the second state 0: (torque, dz/dt)."""
+    tq, dz, _dz2 = bit_friction_states(wob, w, t_app, j, p, z, 0.0)
+    return tq, dz
 
 
 @njit(cache=True, inline="always")
@@ -271,6 +328,12 @@ def bit_friction_state_call(wob, w, t_app, j, p, z):
     return bit_friction_state(wob, w, t_app, j, p, z)
 
 
+@njit(cache=True)
+def bit_friction_states_call(wob, w, t_app, j, p, z, z2):
+    """bit_friction_states for Python callers: (torque, dz/dt, dz2/dt)."""
+    return bit_friction_states(wob, w, t_app, j, p, z, z2)
+
+
 def law_code(name: str) -> float:
     """Kernel code of a law name; KeyError lists the known names."""
     if name not in BIT_LAW_CODES:
@@ -281,3 +344,9 @@ def law_code(name: str) -> float:
 def law_state(p) -> str:
     """Name of the state the law in parameter vector p needs ("" when none)."""
     return list(BIT_FRICTION_LAWS.values())[int(p[P_BIT_LAW])].state
+
+
+def law_states(p) -> tuple[str, ...]:
+    """Names of the states the law in parameter vector p needs, in their order in the rung's y (() when none)."""
+    row = list(BIT_FRICTION_LAWS.values())[int(p[P_BIT_LAW])]
+    return tuple(s for s in (row.state, row.state2) if s)

@@ -71,7 +71,9 @@ BIT_ROCK_FIELDS = [
               "karnopp whose static limit (and the top of its Stribeck curve) rises with the time at rest and "
               "saturates, mu_s + dwell_gain t / (t + dwell_time) (Armstrong-Helouvry 1994); lugre = LuGre bristle law "
               "(Canudas de Wit 1995): bristle_stiffness, bristle_damping, viscous_friction and karnopp's Stribeck "
-              "curve (mu_s, mu_k, stribeck_velocity); holds a stopped bit up to WOB r_b mu_s, creeps off zero"),
+              "curve (mu_s, mu_k, stribeck_velocity); holds a stopped bit up to WOB r_b mu_s, creeps off zero; "
+              "lugre_dwell = lugre whose static level rises with the time at rest and saturates, mu_s + dwell_gain "
+              "(1 - exp(-t / dwell_time))"),
     Field("mu_s", "dimensionless", default=0.2, check="nonneg", attr="mu_s",
           doc="static bit friction coefficient (karnopp): holding torque WOB r_b mu_s"),
     Field("mu_k", "dimensionless", default=0.1, check="nonneg", attr="mu_k",
@@ -84,17 +86,22 @@ BIT_ROCK_FIELDS = [
           doc="time constant with which a stuck bit is brought to rest and held (karnopp)"),
     Field("dwell_gain", "dimensionless", default=0.0, check="nonneg", attr="dwell_gain",
           doc="karnopp_dwell: growth of the static coefficient per e-fold of the time at rest (Dieterich's A); "
-              "karnopp_rising: its whole rise, mu_s at infinite dwell minus mu_s"),
+              "karnopp_rising, lugre_dwell: its whole rise, mu_s at infinite dwell minus mu_s"),
     Field("dwell_time", "s", default=0.01, check="positive", attr="dwell_time_s",
           doc="karnopp_dwell: time at rest after which the static coefficient starts to grow (t0); "
-              "karnopp_rising: time at rest at which half the rise is reached (gamma)"),
+              "karnopp_rising: time at rest at which half the rise is reached (gamma); lugre_dwell: time constant "
+              "of the rise (tau: 63 % of it after tau at rest)"),
     Field("dwell_slip", "rad", default=1.0e-3, check="positive", attr="dwell_slip_rad",
-          doc="karnopp_dwell, karnopp_rising: slip angle over which a sliding bit forgets its time at rest (D_c)"),
+          doc="karnopp_dwell, karnopp_rising, lugre_dwell: slip angle over which a sliding bit forgets its time at "
+              "rest (D_c)"),
     Field("bristle_stiffness", "1/rad", default=100.0, check="positive", attr="bristle_stiffness_1_rad",
           doc="lugre: sigma0, friction coefficient per radian of bristle deflection (contact stiffness "
               "WOB r_b sigma0; pre-sliding deflection ~ mu_s / sigma0)"),
     Field("bristle_damping", "s/rad", default=0.0, check="nonneg", attr="bristle_damping_s_rad",
-          doc="lugre: sigma1, bristle damping (torque WOB r_b sigma1 dz/dt)"),
+          doc="lugre, lugre_dwell: sigma1, bristle damping (torque WOB r_b sigma1 dz/dt)"),
+    Field("bristle_damping_velocity", "rad/s", default=0.0, check="nonneg", attr="bristle_damping_velocity_rad_s",
+          doc="lugre, lugre_dwell: speed over which the bristle damping fades, sigma1 exp(-(w / w_d)^2) (damped "
+              "at rest, undamped sliding); 0: constant sigma1"),
     Field("viscous_friction", "N*m*s/rad", default=0.0, check="nonneg", attr="viscous_friction_nm_s_rad",
           doc="lugre: sigma2, viscous bit friction (torque sigma2 w)"),
     Field("rop_law", kind=str, default="depth_of_cut", check=("choice", ROP_LAWS)),
