@@ -58,6 +58,8 @@ def static_limits(raw: dict, wr: float) -> dict:
     elif law == "karnopp_rising":
         g = get_param(raw, "bit_rock.dwell_time")
         aged = mu_s + get_param(raw, "bit_rock.dwell_gain") * dwell / (dwell + g)
+    elif law == "lugre_dwell":
+        aged = mu_s + get_param(raw, "bit_rock.dwell_gain") * -np.expm1(-dwell / get_param(raw, "bit_rock.dwell_time"))
     elif law == "eq19":
         return {"law": law, "unaged_nm": 0.0, "after_stall_dwell_nm": 0.0}
     return {"law": law, "unaged_nm": wr * mu_s, "after_stall_dwell_nm": wr * aged}

@@ -6,8 +6,9 @@ else applies to the bit node (string above, mud, wall), j_kg_m2 the bit node's i
 parameter vector (physics.axial_torsional P_*), z the law's own state (a law without one gets 0 and returns
 dz/dt = 0). A row of BIT_FRICTION_LAWS names it: BitLaw(function, state), `state` the name of its state in
 the rung's layout ("" for none; the axial-torsional rung then adds that unknown and writes its index into
-p[P_BIT_STATE]). To add a law: write its function here, add its row to BIT_FRICTION_LAWS and its line to
-`bit_friction_state` (a test checks every row is dispatched); the scene, the model and the docs read the
+p[P_BIT_STATE]); a law with two states names the second in BitLaw.state2 (index in p[P_BIT_STATE2]; its
+function takes z, z2 and returns (torque, dz/dt, dz2/dt)). To add a law: write its function here, add its row to
+BIT_FRICTION_LAWS and its line to `bit_friction_states` (a test checks every row is dispatched); the scene, the model and the docs read the
 table, nothing else changes. A law that needs a new parameter adds its slot and SCENE_PARAMS row here and
 its Field in the bit_rock table of scene/twin_sections.py (then `drill-twin scene --format >
 docs/SCENE_FORMAT.md`).
@@ -100,6 +101,33 @@ Laws:
   karnopp (stick fraction 0.276 against 0.279, period 7.85 s for both). A stiffer bristle costs more
   (its sliding eigenvalue and the contact mode grow with sigma0): sigma0 = 1e3 /rad 5505 steps, 0.81 s;
   1e4 /rad 6267 steps, 0.88 s (sigma1 critical for each).
+  Speed-faded bristle damping (lugre and lugre_dwell, bit_rock.bristle_damping_velocity w_d, rad/s; 0, the
+  default, keeps sigma1 constant): sigma1(w) = sigma1 exp(-(w / w_d)^2), the form Canudas de Wit et al. (1995)
+  give for a damping that acts in pre-sliding and not in sliding (Olsson et al. 1998 on its passivity): a
+  contact critically damped at rest, so a caught bit does not ring off zero again, with no extra sliding
+  friction W r sigma1 dz/dt. C-infinity in w (a Gaussian), so BDF sees no corner.
+- `lugre_dwell`: lugre whose static level rises with the time at rest and saturates: the rising static
+  friction of Armstrong-Helouvry, Dupont & Canudas de Wit (1994) (karnopp_rising's idea) put on the bristle
+  law, with an exponential rise:
+      mu_static(theta) = mu_s + dmu (1 - exp(-theta / tau)),
+      g(w, theta) = mu_k + (mu_static(theta) - mu_k) exp(-|w|_e / w_s),
+  dmu = bit_rock.dwell_gain (the whole rise), tau = bit_rock.dwell_time (63 % of it after tau at rest), theta
+  the contact age of karnopp_dwell (dtheta/dt = 1 - |w|_e theta / D_c, D_c = bit_rock.dwell_slip: the dwell
+  time at rest, forgotten after a slip of a few D_c), the second state "bit_contact_age" after the bristle
+  deflection "bit_bristle_deflection" (BitLaw.state2; the rung writes its index into p[P_BIT_STATE2]). The
+  bristle equation and torque are lugre's with this g: at rest dz/dt = 0 and dtheta/dt = 1, so a wound-up
+  string is held by the static equilibrium z = T / (sigma0 W r) while the largest deflection the bristle
+  reaches, mu_static(theta) / sigma0, grows with the dwell: a bit held for t_d from theta_0 breaks away near
+  W r mu_static(theta_0 + t_d) (at the fold of the creep curve, as lugre; the pendulum test's closed form).
+  dmu = 0 is lugre exactly (the same floating-point operations). Why: a stall holds more than a short stick
+  (bags/README.md, session 6 diagnosis: the rig holds 0.121 W r 0.1 s after the catch where its 10 ms sticks
+  hold 0.099), and unlike karnopp_rising it keeps LuGre's creep off zero. Why BDF can integrate it: g > 0 and
+  C-infinity in w and theta (theta >= 0 in the solution: dtheta/dt = 1 at theta = 0; the max(theta, 0) guard
+  is never active), no switch and no clip; the age's eigenvalue -|w|_e / D_c is real and stable (0 at rest,
+  where theta grows linearly, which BDF integrates exactly); the bristle's modes are lugre's. What it costs:
+  two unknowns (the band grows from 4 to 6: 13 coloured evaluations per Jacobian instead of 11 for lugre)
+  and, where the ageing holds the bit longer, the longer sticks' steps; measured on the 5000 m goal case in
+  bags/README.md (session 6).
 """
 from __future__ import annotations
 
