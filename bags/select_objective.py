@@ -43,7 +43,11 @@ LAW_PARAMS = {"karnopp": "bit_rock.mu_s bit_rock.mu_k bit_rock.stribeck_velocity
               "karnopp_rising": "bit_rock.mu_s bit_rock.mu_k bit_rock.dwell_gain bit_rock.dwell_time",
               # LuGre bristle law: the Stribeck levels and the bristle's stiffness and damping; stribeck_velocity
               # fixed (as for karnopp_rising), viscous_friction fixed at 0
-              "lugre": "bit_rock.mu_s bit_rock.mu_k bit_rock.bristle_stiffness bit_rock.bristle_damping"}
+              "lugre": "bit_rock.mu_s bit_rock.mu_k bit_rock.bristle_stiffness bit_rock.bristle_damping",
+              # LuGre with an ageing static level (session 6): lugre's four and the rise and its time constant;
+              # dwell_slip fixed at its default
+              "lugre_dwell": "bit_rock.mu_s bit_rock.mu_k bit_rock.bristle_stiffness bit_rock.bristle_damping "
+                             "bit_rock.dwell_gain bit_rock.dwell_time"}
 START_SCENE = "config/scenes/ritto_testrig_identified.yaml"
 
 
