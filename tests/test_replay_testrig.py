@@ -35,6 +35,15 @@ RISING = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_rising.yaml"
 # the lugre alternative (LuGre bristle law: the disc creeps off zero): fitted on 0-20 s
 LUGRE_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_lugre.yaml"
 LUGRE = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre.yaml"
+# the lugre_dwell alternative (session 6: LuGre whose static level rises with the time at rest), and the same
+# with the bristle damping faded with the speed: fitted on 0-20 s, NOT selected
+LUGRE_DWELL_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_lugre_dwell.yaml"
+LUGRE_DWELL = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre_dwell.yaml"
+LUGRE_DAMPED_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_lugre_dwell_damped.yaml"
+LUGRE_DAMPED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre_dwell_damped.yaml"
+# and the same with the contact's memory slip D_c = 10 mrad (the pre-sliding creep does not reset the age)
+LUGRE_SLIP_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_lugre_dwell_slip.yaml"
+LUGRE_SLIP = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre_dwell_slip.yaml"
 DRIVE = dict(lowpass_hz=10.0)
 # each law's 0-14 / 14-20 s objective selection (bags/select_objective.py) and its 0-20 s fit; the rule that
 # picks the objective picks the law: the lowest validation score S of each law's chosen objective
@@ -43,6 +52,9 @@ SELECTIONS = {
     "karnopp_dwell": ("ritto_run175_dwell_selection.json", DWELL),
     "karnopp_rising": ("ritto_run175_rising_selection.json", RISING),
     "lugre": ("ritto_run175_lugre_selection.json", LUGRE),
+    "lugre_dwell": ("ritto_run175_lugre_dwell_selection.json", LUGRE_DWELL),
+    "lugre_dwell, faded damping": ("ritto_run175_lugre_dwell_damped_selection.json", LUGRE_DAMPED),
+    "lugre_dwell, faded damping, D_c 10 mrad": ("ritto_run175_lugre_dwell_slip_selection.json", LUGRE_SLIP),
 }
 SELECTED = LUGRE  # the twin's prediction of 20-30 s (bags/README.md); the karnopp fit is the runner-up
 
@@ -255,3 +267,34 @@ def test_committed_calibration_is_the_optimum_of_its_0_20_s_fit(rig_bag):
     assert res.cost_initial == pytest.approx(report["cost"], rel=1e-6)  # the same objective as the committed fit
     for i, n in enumerate(names):
         assert abs(res.fitted[i] - start[n]) < report["params"][n]["std_corrected"], n
+
+
+@pytest.mark.parametrize("name, start, scene", [
+    ("lugre_dwell", LUGRE_DWELL_START, LUGRE_DWELL),
+    ("lugre_dwell_damped", LUGRE_DAMPED_START, LUGRE_DAMPED),
+    ("lugre_dwell_slip", LUGRE_SLIP_START, LUGRE_SLIP)])
+def test_lugre_dwell_fits_are_their_reports(name, start, scene):
+    """The lugre_dwell round's scenes (session 6; bags/README.md) hold the fitted values of their 0-20 s reports,
+    fitted from their start scenes with the objective their own 0-14 / 14-20 s selection chose; the start scenes
+    differ from the lugre_dwell start only where bags/README.md says (the faded damping; D_c). No replay."""
+    import json
+
+    import yaml
+
+    from drill_twin.bag.replay import get_param
+
+    raw = yaml.safe_load(scene.read_text())
+    assert raw["bit_rock"]["friction_law"] == "lugre_dwell"
+    st = yaml.safe_load(start.read_text())
+    assert st["bit_rock"]["friction_law"] == "lugre_dwell"
+    report = json.loads((ROOT / "bags" / f"ritto_run175_{name}_calibration.json").read_text())
+    selection = json.loads((ROOT / "bags" / f"ritto_run175_{name}_selection.json").read_text())
+    assert Path(report["scene_source"]).name == start.name
+    assert report["window_s"] == [0.0, 20.0] and report["objective"] == selection["chosen"]
+    assert Path(selection["calibration"].split("--scene ")[1].split()[0]).name == start.name
+    for n, p in report["params"].items():
+        assert get_param(raw, n) == pytest.approx(p["fitted"], rel=1e-9), n
+    for key in ("stribeck_velocity", "bristle_damping_velocity", "dwell_slip"):  # fixed: as the start scene
+        assert get_param(raw, f"bit_rock.{key}") == pytest.approx(get_param(st, f"bit_rock.{key}"), rel=1e-12), key
+    assert get_param(raw, "bit_rock.bristle_damping_velocity") == (1.0 if name != "lugre_dwell" else 0.0)
+    assert get_param(raw, "bit_rock.dwell_slip") == (1e-2 if name == "lugre_dwell_slip" else 1e-3)
