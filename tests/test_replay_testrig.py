@@ -298,3 +298,24 @@ def test_lugre_dwell_fits_are_their_reports(name, start, scene):
         assert get_param(raw, f"bit_rock.{key}") == pytest.approx(get_param(st, f"bit_rock.{key}"), rel=1e-12), key
     assert get_param(raw, "bit_rock.bristle_damping_velocity") == (1.0 if name != "lugre_dwell" else 0.0)
     assert get_param(raw, "bit_rock.dwell_slip") == (1e-2 if name == "lugre_dwell_slip" else 1e-3)
+
+
+def test_lugre_dwell_with_a_longer_memory_holds_the_stall_above_the_unaged_limit(rig_bag):
+    """ritto_testrig_calibrated_lugre_dwell_slip.yaml (lugre_dwell, D_c 10 mrad; not selected): through the
+    28.1-29.5 s stall the disc stays at rest holding more than the un-aged static limit W r mu_s that caps lugre
+    (the aged level lets it), and no more than the level aged by the stall's dwell, W r (mu_s + dmu (1 -
+    exp(-1.4 s / tau))) (bags/README.md: 3.54 N m against 2.79 and 3.95). One replay of 11 s."""
+    import yaml
+
+    from drill_twin.bag.replay import get_param
+
+    raw = yaml.safe_load(LUGRE_SLIP.read_text())
+    res = replay(rig_bag, LUGRE_SLIP, ReplayOptions(window=(20.0, 30.0), warmup_s=1.0, **DRIVE))
+    g = goal_quantities(res)
+    stall = (res.t_s >= STALL[0]) & (res.t_s <= STALL[1])
+    assert np.mean(np.abs(res.outputs["bit_rpm"][stall]) < 1.0) > 0.9
+    wr = float(np.mean(res.outputs["wob_n"][stall])) * get_param(raw, "bit_rock.bit_radius")
+    mu_s = get_param(raw, "bit_rock.mu_s")
+    mu_aged = mu_s + get_param(raw, "bit_rock.dwell_gain") * -np.expm1(
+        -(STALL[1] - STALL[0]) / get_param(raw, "bit_rock.dwell_time"))
+    assert 1.1 * wr * mu_s < g["stall_torque_nm"]["twin"] <= 1.001 * wr * mu_aged

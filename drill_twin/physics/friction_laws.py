@@ -126,8 +126,12 @@ Laws:
   is never active), no switch and no clip; the age's eigenvalue -|w|_e / D_c is real and stable (0 at rest,
   where theta grows linearly, which BDF integrates exactly); the bristle's modes are lugre's. What it costs:
   two unknowns (the band grows from 4 to 6: 13 coloured evaluations per Jacobian instead of 11 for lugre)
-  and, where the ageing holds the bit longer, the longer sticks' steps; measured on the 5000 m goal case in
-  bags/README.md (session 6).
+  and, where the ageing holds the bit longer, the longer sticks' steps. Measured on the 5000 m goal case
+  (`python bags/lugre_dwell_cost.py`: bench twin's scene, 10 m segments, 30 s, rtol 1e-4, sigma0 100 /rad,
+  sigma1 0.073 s/rad, CPU time, load ~1): karnopp 4802 steps, 117 Jacobians, 0.71 s; lugre 4207 steps, 93
+  Jacobians, 0.59 s; lugre_dwell with dmu = 0 4126 steps, 101 Jacobians, 0.57 s; with dmu = 0.03, tau = 50 ms
+  4301 steps, 103 Jacobians, 0.62 s (stick fraction 0.283 against lugre's 0.275, period 7.83 s against 7.85):
+  no dearer than lugre or karnopp.
 """
 from __future__ import annotations
 
