@@ -20,6 +20,7 @@ import numpy as np
 import scipy.linalg
 
 from drill_twin.physics import ancf_contact as AC
+from drill_twin.physics import ancf_hole_force as HF
 from drill_twin.physics.ancf_assembly import BAND, band_matvec
 from drill_twin.physics.ancf_assembly import assemble_force_of as asm_force_of
 from drill_twin.physics.ancf_element import NDOF_NODE
@@ -47,6 +48,8 @@ class AncfInHole:
             self.seg[:] = seg
         self.M = beam.mass_band()
         self.D = beam.damping_band()
+        self._wh = np.full(HF.WH_COLS, -1.0)
+        self._dr = np.full(HF.DR_COLS, -1.0)
         self.wellhead = wellhead
         self.drive = drive
         self.excitation = None  # optional drill_twin.models.ancf_excitation.LateralExcitation (y'-dependent)
@@ -65,6 +68,30 @@ class AncfInHole:
         self.stiffness_band = np.empty((2 * BAND + 1, self.n))
         self.damping_band = np.empty((2 * BAND + 1, self.n))
         self._wellhead_P = np.eye(3) - np.outer(self.dirs[0], self.dirs[0])  # normal to the hole axis at the top
+
+    @property
+    def wellhead(self):
+        """(node, lateral stiffness N/m) or None."""
+        return self._wellhead
+
+    @wellhead.setter
+    def wellhead(self, value):
+        self._wellhead = value
+        self._wh[:] = -1.0
+        if value is not None:
+            self._wh[HF.WH_NODE], self._wh[HF.WH_K] = value[0], value[1]
+
+    @property
+    def drive(self):
+        """(node, stiffness N m/rad, damping N m s/rad, speed rad/s) or None."""
+        return self._drive
+
+    @drive.setter
+    def drive(self, value):
+        self._drive = value
+        self._dr[:] = -1.0
+        if value is not None:
+            self._dr[HF.DR_NODE], self._dr[HF.DR_K], self._dr[HF.DR_C], self._dr[HF.DR_W] = value
 
     def _init_segments(self):
         """Each check point's hole-axis segment from its reference position (then tracked in the kernel)."""
@@ -100,6 +127,12 @@ class AncfInHole:
         contact). These three arrays are the hole model's public outputs, overwritten by each call."""
         b = self.beam
         f = self.net_force
+        if not want_jac and not b.moments:  # the same terms in one kernel (drill_twin.physics.ancf_hole_force)
+            HF.hole_net_force(t, q, v, b.L, b.EA, b.GJ, b.EIm, b.EIn, b.mode, b.t0, b.m0, b.ref, b.gs, b.gw,
+                              b.Q_const, self.D, self.cp, self.seg, self.pts, self.dirs, self.lens, self.prm, self._wh,
+                              self._wellhead_P, self._dr, f, self._Dv, self._Q, self.stiffness_band, self.fn,
+                              self.delta, self.torque)
+            return
         if want_jac:
             fi, abK = b.internal_force_jacobian(q)
             f[:] = fi

@@ -203,16 +203,15 @@ def reference_strains(q_ref, L, t0, m0, gs, ref):
 
 @njit(cache=True, error_model="numpy")
 def band_matvec(ab, x, y):
-    """y = A x for A in band form (KL = KU = BAND)."""
+    """y = A x for A in band form (KL = KU = BAND). Walks the band row by row (d = i - j from +BAND down to
+    -BAND, contiguous in memory), so each y[i] sums its terms in the order of ascending j, as a column sweep."""
     n = x.shape[0]
     for i in range(n):
         y[i] = 0.0
-    for j in range(n):
-        xj = x[j]
-        lo = max(0, j - 13)
-        hi = min(n, j + 14)
-        for i in range(lo, hi):
-            y[i] += ab[13 + i - j, j] * xj
+    for d in range(13, -14, -1):
+        row = 13 + d
+        for i in range(max(0, d), min(n, n + d)):
+            y[i] += ab[row, i - d] * x[i - d]
 
 
 def band_to_dense(ab):

@@ -36,16 +36,18 @@ HALF_BAND = 2 * BAND + 1  # 27: half band of the interleaved (u, v) block
 
 @njit(cache=True)
 def block_residual(off, n, y, yp, M, f, fixed, res):
-    """res[off : off + 2n] of the block from y, yp, the mass band M and the net force f (length n)."""
+    """res[off : off + 2n] of the block from y, yp, the mass band M and the net force f (length n).
+    (M v')_j = sum_c M[BAND + j - c, c] v'_c is swept band row by band row (contiguous in memory), each sum in
+    the order of ascending c."""
+    a = np.zeros(n)
+    for d in range(BAND, -BAND - 1, -1):  # d = j - c
+        row = BAND + d
+        for j in range(max(0, d), min(n, n + d)):
+            a[j] += M[row, j - d] * yp[off + 2 * (j - d) + 1]
     for j in range(n):
-        a = 0.0  # (M v')_j = sum_c M[BAND + j - c, c] v'_c
-        lo = max(0, j - BAND)
-        hi = min(n, j + BAND + 1)
-        for c in range(lo, hi):
-            a += M[BAND + j - c, c] * yp[off + 2 * c + 1]
         v = y[off + 2 * j + 1]
         res[off + 2 * j] = yp[off + 2 * j] - v
-        res[off + 2 * j + 1] = v if fixed[j] else a + f[j]
+        res[off + 2 * j + 1] = v if fixed[j] else a[j] + f[j]
 
 
 @njit(cache=True)

@@ -112,38 +112,48 @@ def point_contact(x, v, w, a, t, R, rc, mu_k, mu_s, prm, F, dF_dx, dF_dv, dF_dw,
     delta = d - (R - rc)
     if d < 1e-12 * max(R, 1e-3) or delta < -30.0 * prm[C_EPS]:
         return 0.0, 0.0, delta, 0.0
-    e = np.empty(3)
-    e[0], e[1], e[2] = r0 / d, r1 / d, r2 / d
-    ddot = e[0] * v[0] + e[1] * v[1] + e[2] * v[2]
+    # scalars, no heap arrays on the residual path (e, s = t x e, contact-point velocity vc, slip vt)
+    e0, e1, e2 = r0 / d, r1 / d, r2 / d
+    ddot = e0 * v[0] + e1 * v[1] + e2 * v[2]
     fn, fn_d, fn_v = normal_law(delta, ddot, prm)
     if fn == 0.0:
         return 0.0, 0.0, delta, 0.0
     # circumferential direction s = t x e and the contact point's velocity
-    s = np.empty(3)
-    s[0] = t[1] * e[2] - t[2] * e[1]
-    s[1] = t[2] * e[0] - t[0] * e[2]
-    s[2] = t[0] * e[1] - t[1] * e[0]
-    vc = np.empty(3)
-    for i in range(3):
-        vc[i] = v[i] + w * rc * s[i]
-    en = e[0] * vc[0] + e[1] * vc[1] + e[2] * vc[2]
-    vt = np.empty(3)
-    for i in range(3):
-        vt[i] = vc[i] - en * e[i]
-    u2 = vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]
+    s0 = t[1] * e2 - t[2] * e1
+    s1 = t[2] * e0 - t[0] * e2
+    s2 = t[0] * e1 - t[1] * e0
+    wr = w * rc
+    vc0 = v[0] + wr * s0
+    vc1 = v[1] + wr * s1
+    vc2 = v[2] + wr * s2
+    en = e0 * vc0 + e1 * vc1 + e2 * vc2
+    vt0 = vc0 - en * e0
+    vt1 = vc1 - en * e1
+    vt2 = vc2 - en * e2
+    u2 = vt0 * vt0 + vt1 * vt1 + vt2 * vt2
     eps_v = prm[C_EPS_V]
     q = np.sqrt(u2 + eps_v * eps_v)
     mu, dmu = friction_coefficient(q, mu_k, mu_s, eps_v, prm[C_V_S])
     g = mu / q  # friction force = -fn g vt
-    for i in range(3):
-        F[i] = -fn * e[i] - fn * g * vt[i]
+    F[0] = -fn * e0 - fn * g * vt0
+    F[1] = -fn * e1 - fn * g * vt1
+    F[2] = -fn * e2 - fn * g * vt2
     tq = 0.0
-    for i in range(3):
-        tq += -fn * g * vt[i] * s[i]
+    tq += -fn * g * vt0 * s0
+    tq += -fn * g * vt1 * s1
+    tq += -fn * g * vt2 * s2
     tq *= rc
     if not want_jac:
         return tq, fn, delta, 0.0
-    # --- derivatives ---
+    # --- derivatives (small arrays: the Jacobian path is called about 15 times less often) ---
+    e = np.empty(3)
+    e[0], e[1], e[2] = e0, e1, e2
+    s = np.empty(3)
+    s[0], s[1], s[2] = s0, s1, s2
+    vc = np.empty(3)
+    vc[0], vc[1], vc[2] = vc0, vc1, vc2
+    vt = np.empty(3)
+    vt[0], vt[1], vt[2] = vt0, vt1, vt2
     # De = de/dx = (P_t - e e^T) / d (symmetric)
     De = np.empty((3, 3))
     for i in range(3):

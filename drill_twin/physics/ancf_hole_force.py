@@ -1,0 +1,53 @@
+"""The net force of the ANCF string in the hole on the residual path, in one kernel: f = f_int(q) - Q_const + D v
+- Q_wall(q, v) + wellhead spring + spin drive (drill_twin.models.ancf_hole.AncfInHole.forces without the
+Jacobian; paper section 2.3, M q'' + D q' + f(q) - Q(q, q') = 0, wall contact eqs. 13-15). The terms and their
+order of summation are those of the step-by-step path, so the two agree to rounding; one call in place of
+about ten saves the Python and dispatch overhead of a residual (bench ancf-twin, case 3).
+
+Parameter vectors: wellhead WH_* (node < 0: none), drive DR_* (node < 0: none). Numba kernel, cache=True.
+"""
+from __future__ import annotations
+
+from numba import njit
+
+from drill_twin.physics.ancf_assembly import assemble_force, band_matvec
+from drill_twin.physics.ancf_contact import assemble_contact
+from drill_twin.physics.kernel_cache import drop_stale_cache
+
+drop_stale_cache(__file__, ("ancf_assembly.py", "ancf_contact.py", "contact.py", "smooth.py", "ancf_element.py",
+                            "ancf_generated.py"))
+
+WH_NODE, WH_K, WH_COLS = 0, 1, 2  # wellhead: node pulled to the hole axis, lateral stiffness N/m
+DR_NODE, DR_K, DR_C, DR_W, DR_COLS = 0, 1, 2, 3, 4  # drive on a node's twist: N m/rad, N m s/rad, rad/s
+
+
+@njit(cache=True)
+def hole_net_force(t, q, v, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, Qc, D, cp, seg, pts, dirs, lens, prm,
+                   wh, whP, dr, f, Dv, Q, abK, fn_out, delta_out, tq_out):
+    """f = f_int(q) - Qc + D v - Q_wall + k P (x_wh - a_0) - (k_d (w t - theta_d) + c_d (w - theta_d')) into f
+    (overwritten); Dv, Q scratch (D v and the wall's generalised force on return); the contact's per-point
+    fn_out, delta_out, tq_out and segment guesses seg updated as by assemble_contact. abK: any band array (not
+    written: no Jacobian)."""
+    n = f.shape[0]
+    assemble_force(q, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, f)
+    for i in range(n):
+        f[i] -= Qc[i]
+    band_matvec(D, v, Dv)
+    for i in range(n):
+        f[i] += Dv[i]
+        Q[i] = 0.0
+    assemble_contact(q, v, L, cp, seg, pts, dirs, lens, prm, Q, abK, abK, False, fn_out, delta_out, tq_out)
+    for i in range(n):
+        f[i] -= Q[i]
+    if wh[WH_NODE] >= 0.0:
+        o = 7 * int(wh[WH_NODE])
+        k = wh[WH_K]
+        for i in range(3):
+            acc = 0.0
+            for j in range(3):
+                acc += whP[i, j] * (q[o + j] - pts[0, j])
+            f[o + i] += k * acc
+    if dr[DR_NODE] >= 0.0:
+        o = 7 * int(dr[DR_NODE]) + 3
+        kd, cd, w = dr[DR_K], dr[DR_C], dr[DR_W]
+        f[o] -= kd * (w * t - q[o]) + cd * (w - v[o])
