@@ -239,6 +239,7 @@ class AncfRung(RigInputs):
             cols.append(o + 2 * (base + 3) + 1)
         cols += [self.OFFSETS[s] for s in BIT_STATES]
         self._fd_cols = np.array(sorted(set(cols)), dtype=np.int64)
+        self._extra_rows = np.array([0, 1, 2] + [self.OFFSETS[s] for s in BIT_STATES], dtype=np.int64)
         self.row_theta0 = o + 2 * 3 + 1
         self.row_theta_bit = o + 2 * (bb + 3) + 1
         self._has_added = bool(np.any(self.added_a > 0.0))
@@ -340,15 +341,8 @@ class AncfRung(RigInputs):
         f_beam (its bit-node axial row is the WOB's reaction); public for the lumped explicit form."""
         g = self._g
         ow = self._rig(t, y, yp, f_beam[NDOF_NODE * self.bit_node + 3], g)
-        for r in (0, 1, 2):
-            res[r] = g[r]
-        for name in BIT_STATES:
-            r = self.OFFSETS[name]
-            res[r] = g[r]
-        rows = self._boundary_rows()
-        res[rows] += g[rows]
-        if ow >= 0:
-            res[ow] = g[ow]
+        # rows 0-2 and the bit states set, the free force rows of node 0 and the bit node (_boundary_rows) added
+        RB.apply_boundary(res, g, self.off, self.bit_node, self.hole.fixed, self._extra_rows, ow)
 
     def _boundary_rows(self):
         """Force rows of node 0 and of the bit node that are not held (kept while hole.fixed there is unchanged)."""

@@ -204,14 +204,19 @@ def reference_strains(q_ref, L, t0, m0, gs, ref):
 @njit(cache=True, error_model="numpy")
 def band_matvec(ab, x, y):
     """y = A x for A in band form (KL = KU = BAND). Walks the band row by row (d = i - j from +BAND down to
-    -BAND, contiguous in memory), so each y[i] sums its terms in the order of ascending j, as a column sweep."""
+    -BAND, contiguous in memory), so each y[i] sums its terms in the order of ascending j, as a column sweep.
+    Each sweep runs over slices with a non-negative loop index (no wraparound checks), so it vectorises; x is
+    copied to a contiguous scratch first (callers pass strided views of the state)."""
     n = x.shape[0]
+    xc = np.empty(n)
     for i in range(n):
         y[i] = 0.0
+        xc[i] = x[i]
     for d in range(13, -14, -1):
-        row = 13 + d
-        for i in range(max(0, d), min(n, n + d)):
-            y[i] += ab[row, i - d] * x[i - d]
+        lo, hi = max(0, d), min(n, n + d)
+        yr, ar, xr = y[lo:hi], ab[13 + d, lo - d:hi - d], xc[lo - d:hi - d]
+        for k in range(hi - lo):
+            yr[k] += ar[k] * xr[k]
 
 
 def band_to_dense(ab):

@@ -40,10 +40,14 @@ def block_residual(off, n, y, yp, M, f, fixed, res):
     (M v')_j = sum_c M[BAND + j - c, c] v'_c is swept band row by band row (contiguous in memory), each sum in
     the order of ascending c."""
     a = np.zeros(n)
-    for d in range(BAND, -BAND - 1, -1):  # d = j - c
-        row = BAND + d
-        for j in range(max(0, d), min(n, n + d)):
-            a[j] += M[row, j - d] * yp[off + 2 * (j - d) + 1]
+    acc = np.empty(n)  # v' contiguous
+    for c in range(n):
+        acc[c] = yp[off + 2 * c + 1]
+    for d in range(BAND, -BAND - 1, -1):  # d = j - c; slices with a non-negative index vectorise
+        lo, hi = max(0, d), min(n, n + d)
+        ar, mr, xr = a[lo:hi], M[BAND + d, lo - d:hi - d], acc[lo - d:hi - d]
+        for k in range(hi - lo):
+            ar[k] += mr[k] * xr[k]
     for j in range(n):
         v = y[off + 2 * j + 1]
         res[off + 2 * j] = yp[off + 2 * j] - v
@@ -53,22 +57,23 @@ def block_residual(off, n, y, yp, M, f, fixed, res):
 @njit(cache=True)
 def block_band_jacobian(off, n, cj, K, C, M, fixed, U, ab):
     """Add the block's dres/dy + cj dres/dy' into the compact band ab (shape (L + U + 1, N)); the block's
-    entries are overwritten (the caller zeroes ab once and adds its other terms after)."""
+    entries are overwritten (the caller zeroes ab once and adds its other terms after). Every entry is written
+    once; the sweep goes band row by band row (d = r - j), contiguous in K, C, M."""
     for j in range(n):
         cu = off + 2 * j  # column of u_j
-        cv = cu + 1  # column of v_j
         ab[U, cu] = cj  # row u_j: u_j' - v_j
-        ab[U - 1, cv] = -1.0
-        lo = max(0, j - BAND)
-        hi = min(n, j + BAND + 1)
-        for r in range(lo, hi):
-            rv = off + 2 * r + 1  # row of the force equation of coordinate r
+        ab[U - 1, cu + 1] = -1.0
+    for d in range(-BAND, BAND + 1):
+        ru = U + 2 * d + 1  # band row of (force row r = j + d, column u_j); (r, v_j) is band row ru - 1
+        for j in range(max(0, -d), min(n, n - d)):
+            r = j + d
+            cu = off + 2 * j
             if fixed[r]:
-                ab[U + rv - cu, cu] = 0.0
-                ab[U + rv - cv, cv] = 1.0 if r == j else 0.0
+                ab[ru, cu] = 0.0
+                ab[ru - 1, cu + 1] = 1.0 if d == 0 else 0.0
             else:
-                ab[U + rv - cu, cu] = K[BAND + r - j, j]
-                ab[U + rv - cv, cv] = cj * M[BAND + r - j, j] + C[BAND + r - j, j]
+                ab[ru, cu] = K[BAND + d, j]
+                ab[ru - 1, cu + 1] = cj * M[BAND + d, j] + C[BAND + d, j]
 
 
 @njit(cache=True, inline="always")

@@ -182,3 +182,21 @@ def rig_boundary_fd(t, y, yp, cj, ytyp, cols, rows, U, off, nb, bit_node, q_ref,
             val = (g1[r] - g0[r]) / h
             if val != 0.0 and abs(r - c) <= U:
                 ab[U + r - c, c] += val
+
+
+@njit(cache=True)
+def apply_boundary(res, g, off, bit_node, fixed, extra_rows, overwrite):
+    """The rig boundary's terms g (rig_boundary's output) into the residual res: the rows extra_rows (the top
+    and bit extras) set to g, the force rows of node 0's and the bit node's free coordinates (fixed False)
+    incremented by g, then the row `overwrite` (>= 0: the top twist in kinematic mode) set to g."""
+    for k in range(extra_rows.shape[0]):
+        r = extra_rows[k]
+        res[r] = g[r]
+    for node in (0, bit_node):
+        for c in range(7):
+            j = 7 * node + c
+            if not fixed[j]:
+                r = off + 2 * j + 1
+                res[r] += g[r]
+    if overwrite >= 0:
+        res[overwrite] = g[overwrite]
