@@ -58,14 +58,23 @@ def normal_law(delta, ddot, prm):
     s = softplus(delta, eps)
     ds = sigmoid(delta, eps)
     k, e1, c, e2, e3 = prm[C_K], prm[C_E1], prm[C_C], prm[C_E2], prm[C_E3]
-    fk = k * s**e1
-    dfk = k * e1 * s ** (e1 - 1.0) * ds
+    # linear exponents (the defaults) without pow: s**1 = s and s**0 = 1 exactly, so the values are the same
+    if e1 == 1.0:
+        fk = k * s
+        dfk = k * e1 * ds
+    else:
+        fk = k * s**e1
+        dfk = k * e1 * s ** (e1 - 1.0) * ds
     fn, dfd, dfv = fk, dfk, 0.0
     if c > 0.0:
-        vd2 = prm[C_VD] ** 2
-        base = ddot * ddot + vd2
-        g = ddot * base ** (0.5 * (e2 - 1.0))
-        dg = base ** (0.5 * (e2 - 1.0)) + ddot * (e2 - 1.0) * ddot * base ** (0.5 * (e2 - 3.0))
+        if e2 == 1.0:  # g = u, g' = 1 (the general form's second term is exactly 0 there)
+            g = ddot
+            dg = 1.0
+        else:
+            vd2 = prm[C_VD] ** 2
+            base = ddot * ddot + vd2
+            g = ddot * base ** (0.5 * (e2 - 1.0))
+            dg = base ** (0.5 * (e2 - 1.0)) + ddot * (e2 - 1.0) * ddot * base ** (0.5 * (e2 - 3.0))
         if e3 > 0.0:
             h = s**e3
             dh = e3 * s ** (e3 - 1.0) * ds
