@@ -39,7 +39,16 @@ def assemble_contact(q, v, L, cp, seg, pts, dirs, lens, prm, Q, abK, abC, want_j
     """Add the wall's generalised forces of all check points to Q; with want_jac subtract dQ/dq from abK and
     dQ/dv from abC (the Jacobian of the residual f_int - Q). seg (int, per point) holds each point's hole-
     axis segment guess and is updated. fn_out, delta_out, tq_out: per point normal force, penetration and
-    torque about the hole axis. Returns the summed normal force."""
+    torque about the hole axis. Returns the summed normal force. (The loop is compiled twice, with want_jac a
+    constant, so the residual's loop carries none of the Jacobian code.)"""
+    if want_jac:
+        return _assemble(q, v, L, cp, seg, pts, dirs, lens, prm, Q, abK, abC, True, fn_out, delta_out, tq_out)
+    return _assemble(q, v, L, cp, seg, pts, dirs, lens, prm, Q, abK, abC, False, fn_out, delta_out, tq_out)
+
+
+@njit(cache=True, inline="always")
+def _assemble(q, v, L, cp, seg, pts, dirs, lens, prm, Q, abK, abC, want_jac, fn_out, delta_out, tq_out):
+    """assemble_contact's loop (inlined into it twice)."""
     N = np.empty(4)
     dN = np.empty(4)
     ddN = np.empty(4)

@@ -96,7 +96,7 @@ def friction_coefficient(q, mu_k, mu_s, eps_v, v_s):
     return mu_k + (mu_s - mu_k) * ex, -(mu_s - mu_k) * ex / v_s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the assembly loops: no call, no array refcounts per point
 def point_contact(x, v, w, a, t, R, rc, mu_k, mu_s, prm, F, dF_dx, dF_dv, dF_dw, dT_dx, dT_dv, want_jac):
     """Wall force F (3, on the pipe) and torque about t of one check point at x (velocity v, spin w) in the
     cylinder (a, t, R); returns (torque T, f_n, delta). With want_jac the exact derivatives dF/dx, dF/dv
