@@ -8,8 +8,9 @@ the run, divided by the reference's mean bit RPM. Goal: 5000 m, 10 m segments, R
 with error <= 1 %.
 
 Friction laws: the goal case again for each bit friction law (--laws; the scene's own is karnopp, the
-smooth stick/slip law; eq19 is the paper's regularised law), each against its own reference, to show what
-a bit that really sticks costs in steps and RTF. --wall-law picks the wall friction law of every run
+smooth stick/slip law; eq19 is the paper's regularised law; lugre and lugre_dwell the bristle laws, run with
+the contact and ageing of LAW_SETTINGS), each against its own reference, to show what a bit that really
+sticks costs in steps and RTF. --wall-law picks the wall friction law of every run
 (physics.wall_friction_laws; the vertical goal case has little wall contact, so it changes little there).
 
 Lobed bit: the goal case again with a roller-cone bottom-hole profile (eq. 18, 3 lobes, amplitudes
@@ -32,6 +33,14 @@ HELP = "twin RTF and bit-RPM error vs a converged reference in stick-slip (goal:
 GOAL_RTF = 30.0
 GOAL_ERR_PCT = 1.0
 SCENE = Path(__file__).resolve().parents[2] / "config" / "scenes" / "stick_slip_vertical_5000m.yaml"
+# bit_rock values a law runs with on the goal case beyond the scene's own (mu_s, mu_k, stribeck_velocity): the
+# bristle laws' contact (sigma0 100 /rad; sigma1 0.073 s/rad, critical for the 0.175 kg m^2 bit node) and
+# lugre_dwell's ageing (a 0.03 rise with a 50 ms time constant), so each law runs with the physics it adds
+LAW_SETTINGS = {
+    "lugre": {"bristle_stiffness": "100 1/rad", "bristle_damping": "0.073 s/rad"},
+    "lugre_dwell": {"bristle_stiffness": "100 1/rad", "bristle_damping": "0.073 s/rad", "dwell_gain": 0.03,
+                    "dwell_time": "50 ms"},
+}
 
 
 def add_arguments(p) -> None:
@@ -39,8 +48,9 @@ def add_arguments(p) -> None:
     p.add_argument("--segments", default="20,10,5", help="pipe segment lengths in m (BHA: half)")
     p.add_argument("--rtols", default="1e-3,1e-4,1e-5", help="relative tolerances")
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
-    p.add_argument("--laws", default="karnopp,eq19", help="bit friction laws of the friction-law case (5000 m, "
-                   "10 m segments, each rtol); empty: skip")
+    p.add_argument("--laws", default="karnopp,eq19,lugre,lugre_dwell", help="bit friction laws of the friction-law "
+                   "case (5000 m, 10 m segments, each rtol; the bristle laws with the contact and ageing of "
+                   "LAW_SETTINGS); empty: skip")
     p.add_argument("--wall-law", default=None, help="wall friction law of every run (stribeck, karnopp; "
                    "default: the scene's, stribeck); the vertical 5000 m case has little wall contact")
     p.add_argument("--lobes", default="0,1,3", help="lobe amplitudes in mm of the lobed-bit case (3 lobes, "
@@ -53,6 +63,7 @@ def _scene(length_m: float, lobe_amplitude_mm: float = 0.0, law: str | None = No
     raw = yaml.safe_load(SCENE.read_text())
     if law:
         raw["bit_rock"]["friction_law"] = law
+        raw["bit_rock"].update(LAW_SETTINGS.get(law, {}))
     if wall_law:
         raw.setdefault("model", {})["wall_friction_law"] = wall_law
     raw["bit_rock"]["lobes"] = 3
