@@ -23,7 +23,7 @@ from drill_twin.physics import ancf_contact as AC
 from drill_twin.physics import ancf_hole_force as HF
 from drill_twin.physics.ancf_assembly import BAND, band_matvec
 from drill_twin.physics.ancf_assembly import assemble_force_of as asm_force_of
-from drill_twin.physics.ancf_element import NDOF_NODE
+from drill_twin.physics.ancf_element import NDOF_NODE, NODE_TWIST
 from drill_twin.physics.ancf_residual import HALF_BAND, block_band_jacobian, block_residual
 
 
@@ -102,7 +102,7 @@ class AncfInHole:
         for p, row in enumerate(self.cp):
             e, s = int(row[AC.CP_ELEM]), row[AC.CP_S]
             hermite(s, self.beam.L[e], N, dN, ddN)
-            o = 7 * e
+            o = NDOF_NODE * e
             x = N[0] * q[o:o + 3] + N[1] * q[o + 4:o + 7] + N[2] * q[o + 7:o + 10] + N[3] * q[o + 11:o + 14]
             d = []
             for k in range(self.dirs.shape[0]):
@@ -151,7 +151,7 @@ class AncfInHole:
         f -= Q
         if self.wellhead is not None:
             node, k = self.wellhead
-            o = 7 * node
+            o = NDOF_NODE * node
             a, P = self.pts[0], self._wellhead_P
             f[o:o + 3] += k * (P @ (q[o:o + 3] - a))
             if want_jac:
@@ -160,7 +160,7 @@ class AncfInHole:
                         self.stiffness_band[BAND + i - j, o + j] += k * P[i, j]
         if self.drive is not None:
             node, kd, cd, w = self.drive
-            o = 7 * node + 3
+            o = NDOF_NODE * node + NODE_TWIST
             f[o] -= kd * (w * t - q[o]) + cd * (w - v[o])
             if want_jac:
                 self.stiffness_band[BAND, o] += kd
@@ -186,13 +186,13 @@ class AncfInHole:
                             False, fn, delta, tq)
         ext = b.external_force(q)
         out = []
-        for j in (3, NDOF_NODE * (b.nn - 1) + 3):
+        for j in (NODE_TWIST, NDOF_NODE * (b.nn - 1) + NODE_TWIST):
             lo, hi = max(0, j - BAND), min(self.n, j + BAND + 1)
             dv = float(self.D[BAND + j - np.arange(lo, hi), np.arange(lo, hi)] @ v[lo:hi])
             val = f[j] - ext[j] + dv - Q[j]
             if self.drive is not None:
                 node, kd, cd, w = self.drive
-                if 7 * node + 3 == j:
+                if NDOF_NODE * node + NODE_TWIST == j:
                     val -= kd * (w * t - q[j]) + cd * (w - v[j])
             out.append(float(val))
         return out[0], out[1]

@@ -25,7 +25,8 @@ from drill_twin.physics.kernel_cache import drop_stale_cache
 
 drop_stale_cache(__file__, ("ancf_generated.py",))
 
-NDOF_NODE = 7
+NDOF_NODE = 7  # coordinates per node: r (3), twist theta, r' (3)
+NODE_TWIST = 3  # offset of the twist theta in a node's coordinates
 NDOF_ELEM = 14
 MODE_ISO = 0
 MODE_GEN = 1

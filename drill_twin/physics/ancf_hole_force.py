@@ -12,6 +12,7 @@ from numba import njit
 
 from drill_twin.physics.ancf_assembly import assemble_force, band_matvec
 from drill_twin.physics.ancf_contact import assemble_contact
+from drill_twin.physics.ancf_element import NDOF_NODE, NODE_TWIST
 from drill_twin.physics.kernel_cache import drop_stale_cache
 
 drop_stale_cache(__file__, ("ancf_assembly.py", "ancf_contact.py", "contact.py", "smooth.py", "ancf_element.py",
@@ -40,7 +41,7 @@ def hole_net_force(t, q, v, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, Qc, 
     for i in range(n):
         f[i] -= Q[i]
     if wh[WH_NODE] >= 0.0:
-        o = 7 * int(wh[WH_NODE])
+        o = NDOF_NODE * int(wh[WH_NODE])
         k = wh[WH_K]
         for i in range(3):
             acc = 0.0
@@ -48,6 +49,6 @@ def hole_net_force(t, q, v, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, Qc, 
                 acc += whP[i, j] * (q[o + j] - pts[0, j])
             f[o + i] += k * acc
     if dr[DR_NODE] >= 0.0:
-        o = 7 * int(dr[DR_NODE]) + 3
+        o = NDOF_NODE * int(dr[DR_NODE]) + NODE_TWIST
         kd, cd, w = dr[DR_K], dr[DR_C], dr[DR_W]
         f[o] -= kd * (w * t - q[o]) + cd * (w - v[o])

@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from drill_twin.physics.ancf_assembly import BAND
-from drill_twin.physics.ancf_element import hermite
+from drill_twin.physics.ancf_element import NDOF_NODE, hermite
 from drill_twin.physics.kernel_cache import drop_stale_cache
 
 drop_stale_cache(__file__, ("ancf_assembly.py", "ancf_element.py", "ancf_generated.py"))
@@ -108,7 +108,7 @@ def added_mass_band(q, L, added_a, gs, gw, ab):
     for e in range(L.shape[0]):
         if added_a[e] == 0.0:
             continue
-        base = 7 * e
+        base = NDOF_NODE * e
         for g in range(gs.shape[0]):
             hermite(gs[g], L[e], N, dN, ddN)
             _unit_tangent(q, base, dN, a)
@@ -138,7 +138,7 @@ def added_mass_residual(off, q, yp, L, added_a, gs, gw, fixed, res):
     for e in range(L.shape[0]):
         if added_a[e] == 0.0:
             continue
-        base = 7 * e
+        base = NDOF_NODE * e
         for g in range(gs.shape[0]):
             hermite(gs[g], L[e], N, dN, ddN)
             _unit_tangent(q, base, dN, a)

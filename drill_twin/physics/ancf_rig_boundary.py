@@ -20,6 +20,7 @@ from numba import njit
 
 from drill_twin.physics import axial_torsional as K
 from drill_twin.physics import friction_laws as FL
+from drill_twin.physics.ancf_element import NDOF_NODE
 from drill_twin.physics.bit_rock import lobe_profile, rop, wob_static
 from drill_twin.physics.hoist import line_force
 from drill_twin.physics.kernel_cache import drop_stale_cache
@@ -27,8 +28,8 @@ from drill_twin.physics.smooth import sigmoid
 from drill_twin.physics.top_drive import (MODE_KINEMATIC, MODE_RPM, current_rate, integral_rate, limited_voltage,
                                           pi_voltage, quill_torque)
 
-drop_stale_cache(__file__, ("axial_torsional.py", "friction_laws.py", "bit_rock.py", "hoist.py", "smooth.py",
-                            "top_drive.py"))
+drop_stale_cache(__file__, ("ancf_element.py", "axial_torsional.py", "friction_laws.py", "bit_rock.py", "hoist.py",
+                            "smooth.py", "top_drive.py"))
 
 NDOF = 7
 # diag slots
@@ -193,8 +194,8 @@ def apply_boundary(res, g, off, bit_node, fixed, extra_rows, overwrite):
         r = extra_rows[k]
         res[r] = g[r]
     for node in (0, bit_node):
-        for c in range(7):
-            j = 7 * node + c
+        for c in range(NDOF_NODE):
+            j = NDOF_NODE * node + c
             if not fixed[j]:
                 r = off + 2 * j + 1
                 res[r] += g[r]
