@@ -149,22 +149,8 @@ class AncfInHole:
         AC.assemble_contact(q, v, b.L, self.cp, self.seg, self.pts, self.dirs, self.lens, self.prm, Q,
                             self.stiffness_band, self.damping_band, want_jac, self.fn, self.delta, self.torque)
         f -= Q
-        if self.wellhead is not None:
-            node, k = self.wellhead
-            o = NDOF_NODE * node
-            a, P = self.pts[0], self._wellhead_P
-            f[o:o + 3] += k * (P @ (q[o:o + 3] - a))
-            if want_jac:
-                for i in range(3):
-                    for j in range(3):
-                        self.stiffness_band[BAND + i - j, o + j] += k * P[i, j]
-        if self.drive is not None:
-            node, kd, cd, w = self.drive
-            o = NDOF_NODE * node + NODE_TWIST
-            f[o] -= kd * (w * t - q[o]) + cd * (w - v[o])
-            if want_jac:
-                self.stiffness_band[BAND, o] += kd
-                self.damping_band[BAND, o] += cd
+        HF.add_rig_springs(t, q, v, self._wh, self._wellhead_P, self.pts, self._dr, f, self.stiffness_band,
+                           self.damping_band, want_jac)
 
     def end_twist_forces(self, t, q, v):
         """(f_3, f_(7 (nn - 1) + 3)): the net force f_int + D v - Q (as forces gives it) on the twist of the first
@@ -189,12 +175,7 @@ class AncfInHole:
         for j in (NODE_TWIST, NDOF_NODE * (b.nn - 1) + NODE_TWIST):
             lo, hi = max(0, j - BAND), min(self.n, j + BAND + 1)
             dv = float(self.D[BAND + j - np.arange(lo, hi), np.arange(lo, hi)] @ v[lo:hi])
-            val = f[j] - ext[j] + dv - Q[j]
-            if self.drive is not None:
-                node, kd, cd, w = self.drive
-                if NDOF_NODE * node + NODE_TWIST == j:
-                    val -= kd * (w * t - q[j]) + cd * (w - v[j])
-            out.append(float(val))
+            out.append(float(f[j] - ext[j] + dv - Q[j] + HF.drive_force(t, q, v, self._dr, j)))
         return out[0], out[1]
 
     # -- residual form ---------------------------------------------------------------------------------

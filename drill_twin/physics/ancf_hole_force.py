@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from drill_twin.physics.ancf_assembly import assemble_force, band_matvec
+from drill_twin.physics.ancf_assembly import BAND, assemble_force, band_matvec
 from drill_twin.physics.ancf_contact import assemble_contact
 from drill_twin.physics.ancf_element import NDOF_NODE, NODE_TWIST
 from drill_twin.physics.kernel_cache import drop_stale_cache
@@ -40,6 +40,14 @@ def hole_net_force(t, q, v, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, Qc, 
     assemble_contact(q, v, L, cp, seg, pts, dirs, lens, prm, Q, abK, abK, False, fn_out, delta_out, tq_out)
     for i in range(n):
         f[i] -= Q[i]
+    add_rig_springs(t, q, v, wh, whP, pts, dr, f, abK, abK, False)
+
+
+@njit(cache=True)
+def add_rig_springs(t, q, v, wh, whP, pts, dr, f, abK, abC, want_jac):
+    """Add the wellhead spring k P (x_wh - a_0) and the spin drive -(k_d (w t - theta_d) + c_d (w - theta_d')) to f,
+    and with want_jac their bands to abK (d/dq) and abC (d/dv) (band row BAND + i - j holds entry (i, j)). The one
+    place these two terms are written: the residual kernel above and AncfInHole.forces both call it."""
     if wh[WH_NODE] >= 0.0:
         o = NDOF_NODE * int(wh[WH_NODE])
         k = wh[WH_K]
@@ -48,7 +56,22 @@ def hole_net_force(t, q, v, L, EA, GJ, EIm, EIn, mode, t0, m0, ref, gs, gw, Qc, 
             for j in range(3):
                 acc += whP[i, j] * (q[o + j] - pts[0, j])
             f[o + i] += k * acc
+            if want_jac:
+                for j in range(3):
+                    abK[BAND + i - j, o + j] += k * whP[i, j]
     if dr[DR_NODE] >= 0.0:
         o = NDOF_NODE * int(dr[DR_NODE]) + NODE_TWIST
         kd, cd, w = dr[DR_K], dr[DR_C], dr[DR_W]
         f[o] -= kd * (w * t - q[o]) + cd * (w - v[o])
+        if want_jac:
+            abK[BAND, o] += kd
+            abC[BAND, o] += cd
+
+
+@njit(cache=True)
+def drive_force(t, q, v, dr, j):
+    """The spin drive's term in row j of the net force (0 where j is not the driven twist): the end-twist outputs
+    read it without the whole force."""
+    if dr[DR_NODE] < 0.0 or NDOF_NODE * int(dr[DR_NODE]) + NODE_TWIST != j:
+        return 0.0
+    return -(dr[DR_K] * (dr[DR_W] * t - q[j]) + dr[DR_C] * (dr[DR_W] - v[j]))
