@@ -73,7 +73,7 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
         raise ConfigError("bit_rock.friction_law", exc.args[0]) from None
     for slot, attr in FL.SCENE_PARAMS.items():
         p[slot] = getattr(br, attr)
-    if br.friction_law in ("karnopp", "karnopp_dwell", "karnopp_rising", "lugre", "lugre_dwell") and br.mu_s < br.mu_k:
+    if br.friction_law in ("karnopp", "karnopp_dwell", "karnopp_rising", "lugre", "lugre_dwell", "rate_state") and br.mu_s < br.mu_k:
         raise ConfigError("bit_rock.mu_s", f"static friction {br.mu_s:g} is below the kinetic mu_k {br.mu_k:g}")
     if br.friction_law in ("lugre", "lugre_dwell") and not br.mu_k > 0.0:
         raise ConfigError("bit_rock.mu_k", f"the {br.friction_law} law needs a kinetic friction mu_k > 0 (got {br.mu_k:g}): "
@@ -269,7 +269,7 @@ class AxialTorsionalModel(RigInputs):
         else:
             y[self.idx_gap] = -ic.clearance_m
         self.hole_depth0_m = float(self.node_md_m[-1] - y[self.idx_gap])
-        if "bit_contact_age" in self.OFFSETS:  # karnopp_dwell, karnopp_rising: steady sliding age D_c / |w|, fresh at rest
+        if "bit_contact_age" in self.OFFSETS:  # karnopp_dwell, karnopp_rising, rate_state: steady sliding age D_c / |w|, fresh at rest
             y[self.OFFSETS["bit_contact_age"]] = p[FL.P_DWELL_SLIP] / abs(w) if w != 0 else 0.0
         if "bit_bristle_deflection" in self.OFFSETS:  # lugre: steady sliding deflection z with dz/dt = 0, 0 at rest
             g, speed = FL.lugre_stribeck(w, p)

@@ -166,7 +166,9 @@ P_BRISTLE_C = 47  # sigma1: bristle damping, s/rad (lugre)
 P_VISCOUS = 48  # sigma2: viscous friction, N m s/rad (lugre)
 P_BIT_STATE2 = 49  # index of the law's second state in the rung's y (0: none; set by the rung)
 P_DAMPING_SPEED = 50  # w_d: speed over which the bristle damping fades, sigma1 exp(-(w / w_d)^2), rad/s (0: constant)
-N_SLOTS = 51
+P_RATE_A = 51  # a: direct-effect coefficient of rate_state, friction per e-fold of slip rate (dimensionless)
+P_CREEP_V = 52  # v_c: slip rate at which rate_state's friction equals Psi, rad/s
+N_SLOTS = 53
 # slot <- attribute of the scene's bit_rock section (scene/twin_sections.py), filled by the model for every
 # law (eq. 19's mu_d, a1, a2, velocity_scale are filled with the rest of bit_rock)
 SCENE_PARAMS = {
@@ -182,6 +184,8 @@ SCENE_PARAMS = {
     P_BRISTLE_C: "bristle_damping_s_rad",
     P_VISCOUS: "viscous_friction_nm_s_rad",
     P_DAMPING_SPEED: "bristle_damping_velocity_rad_s",
+    P_RATE_A: "rate_coefficient",
+    P_CREEP_V: "creep_velocity_rad_s",
 }
 
 
@@ -292,6 +296,40 @@ def lugre_dwell(wob_n, w, t_app, j, p, z, theta):
     return tq, dz, 1.0 - speed * theta / p[P_DWELL_SLIP]
 
 
+@njit(cache=True, inline="always")
+def rate_state_level(w, theta, p):
+    """Psi(w, theta) of rate_state: karnopp's Stribeck curve g(w) (smooth |w|_e) plus the ageing b ln(1 + theta /
+    theta_c); returns (Psi, |w|_e)."""
+    g, speed = lugre_stribeck_from(w, p, p[P_MU_S])
+    return g + p[P_DWELL_GAIN] * np.log1p(max(theta, 0.0) / p[P_DWELL_TIME]), speed
+
+
+@njit(cache=True, inline="always")
+def rate_state_mu(w, psi, p):
+    """mu = (w / v_e) a asinh(v_e / (2 v_c) exp(Psi / a)), v_e = sqrt(w^2 + w_r^2), w_r = p[P_W_STICK] (module
+    docstring): Rice, Lapusta & Ranjith's (2001) regularised law a asinh(w / (2 v_c) exp(Psi / a)) exactly when
+    w_r = 0, and for |w| >> w_r; below w_r a viscous friction. Computed in the log domain, ln x = ln(v_e / (2 v_c))
+    + Psi / a, with asinh x = ln x + ln 2 for ln x > 18 (exact to 1e-16 relative: the next term is exp(-2 ln x) / 4),
+    so exp never overflows, even at Psi / a > 700."""
+    v_e = np.sqrt(w * w + p[P_W_STICK] * p[P_W_STICK])
+    if v_e == 0.0:
+        return 0.0
+    a = p[P_RATE_A]
+    lx = np.log(v_e / (2.0 * p[P_CREEP_V])) + psi / a
+    mag = lx + np.log(2.0) if lx > 18.0 else np.arcsinh(np.exp(lx))
+    return a * mag * w / v_e
+
+
+@njit(cache=True, inline="always")
+def rate_state(wob_n, w, t_app, j, p, z):
+    """Regularised rate-and-state friction with a Stribeck base and Dieterich's ageing (module docstring):
+    z = theta, the contact age (s), dtheta/dt = 1 - |w|_e theta / D_c; mu = a asinh(w / (2 v_c) exp(Psi / a)),
+    Psi = g(w) + b ln(1 + theta / theta_c); TOB = WOB r_b mu + sigma2 w."""
+    psi, speed = rate_state_level(w, z, p)
+    mu = rate_state_mu(w, psi, p)
+    return wob_n * p[P_R_BIT] * mu + p[P_VISCOUS] * w, 1.0 - speed * z / p[P_DWELL_SLIP]
+
+
 class BitLaw(NamedTuple):
     law: Callable  # numba function (wob_n, w, t_app, j, p, z) -> (torque, dz/dt); with a second state
     #               (wob_n, w, t_app, j, p, z, z2) -> (torque, dz/dt, dz2/dt)
@@ -307,6 +345,7 @@ BIT_FRICTION_LAWS = {
     "karnopp_rising": BitLaw(karnopp_rising, state="bit_contact_age"),
     "lugre": BitLaw(lugre, state="bit_bristle_deflection"),
     "lugre_dwell": BitLaw(lugre_dwell, state="bit_bristle_deflection", state2="bit_contact_age"),
+    "rate_state": BitLaw(rate_state, state="bit_contact_age"),
 }
 BIT_LAW_CODES = {name: float(i) for i, name in enumerate(BIT_FRICTION_LAWS)}
 
@@ -331,6 +370,8 @@ def bit_friction_states(wob, w, t_app, j, p, z, z2):
         return _one_state(lugre(wob, w, t_app, j, p, z))
     if code == 5.0:
         return lugre_dwell(wob, w, t_app, j, p, z, z2)
+    if code == 6.0:
+        return _one_state(rate_state(wob, w, t_app, j, p, z))
     return _one_state(eq19(wob, w, t_app, j, p, z))
 
 

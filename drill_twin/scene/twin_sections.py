@@ -73,7 +73,10 @@ BIT_ROCK_FIELDS = [
               "(Canudas de Wit 1995): bristle_stiffness, bristle_damping, viscous_friction and karnopp's Stribeck "
               "curve (mu_s, mu_k, stribeck_velocity); holds a stopped bit up to WOB r_b mu_s, creeps off zero; "
               "lugre_dwell = lugre whose static level rises with the time at rest and saturates, mu_s + dwell_gain "
-              "(1 - exp(-t / dwell_time))"),
+              "(1 - exp(-t / dwell_time)); rate_state = rate-and-state friction (Rice, Lapusta & Ranjith 2001): "
+              "rate_coefficient asinh(w / (2 creep_velocity) exp(Psi / rate_coefficient)), Psi karnopp's Stribeck "
+              "curve plus dwell_gain ln(1 + theta / dwell_time), theta the contact age (Dieterich's ageing, "
+              "dwell_slip D_c): friction rising as ln(slip rate), a loaded bit creeps and does not break away"),
     Field("mu_s", "dimensionless", default=0.2, check="nonneg", attr="mu_s",
           doc="static bit friction coefficient (karnopp): holding torque WOB r_b mu_s"),
     Field("mu_k", "dimensionless", default=0.1, check="nonneg", attr="mu_k",
@@ -103,7 +106,13 @@ BIT_ROCK_FIELDS = [
           doc="lugre, lugre_dwell: speed over which the bristle damping fades, sigma1 exp(-(w / w_d)^2) (damped "
               "at rest, undamped sliding); 0: constant sigma1"),
     Field("viscous_friction", "N*m*s/rad", default=0.0, check="nonneg", attr="viscous_friction_nm_s_rad",
-          doc="lugre: sigma2, viscous bit friction (torque sigma2 w)"),
+          doc="lugre, lugre_dwell, rate_state: sigma2, viscous bit friction (torque sigma2 w)"),
+    Field("rate_coefficient", "dimensionless", default=0.01, check="positive", attr="rate_coefficient",
+          doc="rate_state: a, the direct effect, friction gained per e-fold of slip rate (mu ~ Psi + a ln(|w| / "
+              "creep_velocity))"),
+    Field("creep_velocity", "rad/s", default=0.1, check="positive", attr="creep_velocity_rad_s",
+          doc="rate_state: v_c, slip rate at which the friction equals Psi (its Stribeck level plus ageing); a bit "
+              "at rest under torque T creeps at 2 v_c exp(-Psi / a) sinh(T / (WOB r_b a))"),
     Field("rop_law", kind=str, default="depth_of_cut", check=("choice", ROP_LAWS)),
     Field("rop_coefficient", "m/N", default=5.0e-8, check="nonneg", attr="rop_coefficient_m_n",
           doc="depth of cut per revolution per newton of WOB above the threshold"),
