@@ -47,7 +47,10 @@ LAW_PARAMS = {"karnopp": "bit_rock.mu_s bit_rock.mu_k bit_rock.stribeck_velocity
               # LuGre with an ageing static level (session 6): lugre's four and the rise and its time constant;
               # dwell_slip fixed at its default
               "lugre_dwell": "bit_rock.mu_s bit_rock.mu_k bit_rock.bristle_stiffness bit_rock.bristle_damping "
-                             "bit_rock.dwell_gain bit_rock.dwell_time"}
+                             "bit_rock.dwell_gain bit_rock.dwell_time",
+              # rate-and-state (session 7): the Stribeck levels, the direct effect a and the ageing b;
+              # stribeck_velocity, creep_velocity, dwell_time, dwell_slip, stick_velocity fixed
+              "rate_state": "bit_rock.mu_s bit_rock.mu_k bit_rock.rate_coefficient bit_rock.dwell_gain"}
 START_SCENE = "config/scenes/ritto_testrig_identified.yaml"
 
 

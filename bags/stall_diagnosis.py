@@ -60,6 +60,8 @@ def static_limits(raw: dict, wr: float) -> dict:
         aged = mu_s + get_param(raw, "bit_rock.dwell_gain") * dwell / (dwell + g)
     elif law == "lugre_dwell":
         aged = mu_s + get_param(raw, "bit_rock.dwell_gain") * -np.expm1(-dwell / get_param(raw, "bit_rock.dwell_time"))
+    elif law == "rate_state":  # no static limit: Psi (the friction at the creep velocity v_c) fresh and aged
+        aged = mu_s + get_param(raw, "bit_rock.dwell_gain") * np.log1p(dwell / get_param(raw, "bit_rock.dwell_time"))
     elif law == "eq19":
         return {"law": law, "unaged_nm": 0.0, "after_stall_dwell_nm": 0.0}
     return {"law": law, "unaged_nm": wr * mu_s, "after_stall_dwell_nm": wr * aged}

@@ -21,6 +21,7 @@ def test_slots_agree_with_the_kernel_and_every_law_is_dispatched():
     p[FL.P_DWELL_GAIN], p[FL.P_DWELL_TIME], p[FL.P_DWELL_SLIP] = 0.02, 0.01, 1e-3
     p[FL.P_BRISTLE_K], p[FL.P_BRISTLE_C], p[FL.P_VISCOUS] = 50.0, 0.1, 3.0
     p[FL.P_DAMPING_SPEED] = 0.5
+    p[FL.P_RATE_A], p[FL.P_CREEP_V] = 0.01, 0.1
     for name, row in FL.BIT_FRICTION_LAWS.items():
         p[K.P_BIT_LAW] = FL.law_code(name)
         assert FL.law_state(p) == row.state
@@ -71,7 +72,7 @@ OMEGA = 0.2  # rad/s at the top
 
 
 def pendulum(w_stribeck=1e-3, law="karnopp", omega=OMEGA, dwell=(0.0, 0.01, 1e-3), bristle=(100.0, 0.0, 0.0),
-             w_stick=0.005):
+             w_stick=0.005, rate=(0.01, 0.1), mu=(MU_S, MU_K)):
     from drill_twin.twin import Twin
     from drill_twin.twin.twin import Setpoints
 
@@ -91,8 +92,9 @@ def pendulum(w_stribeck=1e-3, law="karnopp", omega=OMEGA, dwell=(0.0, 0.01, 1e-3
     p[K.P_K_ROP] = 0.0
     p[K.P_R_BIT] = R_B
     p[K.P_BIT_LAW] = FL.law_code(law)
-    p[K.P_MU_S], p[K.P_MU_K], p[K.P_W_STRIBECK] = MU_S, MU_K, w_stribeck
+    p[K.P_MU_S], p[K.P_MU_K], p[K.P_W_STRIBECK] = mu[0], mu[1], w_stribeck
     p[FL.P_DWELL_GAIN], p[FL.P_DWELL_TIME], p[FL.P_DWELL_SLIP] = dwell
+    p[FL.P_RATE_A], p[FL.P_CREEP_V] = rate
     p[FL.P_BRISTLE_K], p[FL.P_BRISTLE_C], p[FL.P_VISCOUS] = bristle
     p[K.P_W_STICK], p[K.P_TAU_STICK] = w_stick, 1e-3
     m = AxialTorsionalModel(nodes, elems, p, np.array([0.0, 1.0]), initial=InitialCondition(wob_n=WOB))

@@ -132,6 +132,34 @@ Laws:
   Jacobians, 0.59 s; lugre_dwell with dmu = 0 4126 steps, 101 Jacobians, 0.57 s; with dmu = 0.03, tau = 50 ms
   4301 steps, 103 Jacobians, 0.62 s (stick fraction 0.283 against lugre's 0.275, period 7.83 s against 7.85):
   no dearer than lugre or karnopp.
+- `rate_state`: regularised rate-and-state friction (Dieterich 1979, Ruina 1983; Marone 1998 review) in the
+  form of Rice, Lapusta & Ranjith (J. Mech. Phys. Solids 49, 2001, eq. 4; Lapusta et al. 2000), with karnopp's
+  Stribeck curve as its base and Dieterich's ageing law; state theta = the contact age "bit_contact_age":
+      mu(w, theta) = a asinh( w / (2 v_c) exp(Psi / a) ),
+      Psi(w, theta) = g(w) + b ln(1 + theta / theta_c),   g = mu_k + (mu_s - mu_k) exp(-|w|_e / w_s),
+      dtheta/dt = 1 - |w|_e theta / D_c,                   TOB = WOB r_b mu + sigma2 w,
+  a = bit_rock.rate_coefficient (the direct effect, dimensionless), v_c = bit_rock.creep_velocity (rad/s),
+  b = dwell_gain, theta_c = dwell_time, D_c = dwell_slip, sigma2 = viscous_friction, |w|_e karnopp_dwell's
+  smooth |w|. For |w| >> v_c exp(-Psi / a): mu = sign(w) (Psi + a ln(|w| / v_c)): the friction rises as a ln of
+  the slip rate (a disc pushed harder creeps faster instead of breaking away at a fixed limit), v_c is the slip
+  rate at which it equals Psi, and the Stribeck decay of g takes over at higher speed (velocity weakening where
+  (mu_s - mu_k) |w| / w_s exp(-|w| / w_s) > a). A disc at rest under a torque T creeps at
+  w = 2 v_c exp(-Psi / a) sinh(T / (W r a)) (exponentially slow below W r Psi: effectively held), and the
+  age raises Psi by b ln(1 + t_rest / theta_c) (b = 0: theta does not enter the torque). Sliding steadily at w,
+  theta = D_c / |w|. Regularisation at rest: the law is exactly the asinh form above for |w| >> w_r =
+  bit_rock.stick_velocity and is evaluated as (w / v_e) a asinh(v_e / (2 v_c) exp(Psi / a)), v_e = sqrt(w^2 +
+  w_r^2) (w_r = 0: the asinh form exactly): below w_r it is a viscous friction of slope ~W r (Psi + a ln(w_r /
+  v_c)) / w_r. Why: the asinh form's own width at rest, 2 v_c exp(-Psi / a), is 4e-15 rad/s for the test rig's
+  a = 0.0025, Psi = 0.079 (exp(Psi / a) = 5e13), a sign function to CVODE: its BDF failed its error test at
+  4.4 s of the 0-20 s replay (measured); with w_r = 1e-3 rad/s (0.01 rpm; the rig's scene) the same replay runs
+  in 12 s. log-domain evaluation: exp(Psi / a) never overflows (Psi / a can exceed 700). Why BDF can integrate it:
+  C-infinity in w and theta for w_r > 0 (v_e > 0, asinh and ln smooth, theta >= 0 in the solution since
+  dtheta/dt = 1 at theta = 0); at rest the law acts as a very stiff viscous damper (slope W r a / (2 v_c)
+  exp(Psi / a) for w_r = 0, capped near W r Psi / w_r by the regularisation): one real, stable eigenvalue
+  -slope / J (about -5e5 /s for the rig's disc), stiff but harmless to an implicit method; the age's
+  eigenvalue -|w|_e / D_c is real and stable (0 at rest, where theta grows linearly). Newton sees no corner.
+  What it costs: one unknown (band 5, as karnopp_dwell). Measured on the 5000 m goal case: see
+  bags/rate_state_cost.py (README's bit-friction row and bags/README.md "Rate-and-state friction").
 """
 from __future__ import annotations
 
