@@ -44,6 +44,12 @@ LUGRE_DAMPED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre_dwel
 # and the same with the contact's memory slip D_c = 10 mrad (the pre-sliding creep does not reset the age)
 LUGRE_SLIP_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_lugre_dwell_slip.yaml"
 LUGRE_SLIP = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre_dwell_slip.yaml"
+# the rate_state alternative (session 7: rate-and-state friction, direct effect + ageing), two start scenes (a small
+# ageing; the ageing from the 0-20 s holds): fitted on 0-20 s, NOT selected
+RATE_STATE_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_rate_state.yaml"
+RATE_STATE = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_rate_state.yaml"
+RATE_AGED_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_rate_state_aged.yaml"
+RATE_AGED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_rate_state_aged.yaml"
 DRIVE = dict(lowpass_hz=10.0)
 # each law's 0-14 / 14-20 s objective selection (bags/select_objective.py) and its 0-20 s fit; the rule that
 # picks the objective picks the law: the lowest validation score S of each law's chosen objective
@@ -55,6 +61,8 @@ SELECTIONS = {
     "lugre_dwell": ("ritto_run175_lugre_dwell_selection.json", LUGRE_DWELL),
     "lugre_dwell, faded damping": ("ritto_run175_lugre_dwell_damped_selection.json", LUGRE_DAMPED),
     "lugre_dwell, faded damping, D_c 10 mrad": ("ritto_run175_lugre_dwell_slip_selection.json", LUGRE_SLIP),
+    "rate_state": ("ritto_run175_rate_state_selection.json", RATE_STATE),
+    "rate_state, ageing from the holds": ("ritto_run175_rate_state_aged_selection.json", RATE_AGED),
 }
 SELECTED = LUGRE  # the twin's prediction of 20-30 s (bags/README.md); the karnopp fit is the runner-up
 
@@ -298,6 +306,34 @@ def test_lugre_dwell_fits_are_their_reports(name, start, scene):
         assert get_param(raw, f"bit_rock.{key}") == pytest.approx(get_param(st, f"bit_rock.{key}"), rel=1e-12), key
     assert get_param(raw, "bit_rock.bristle_damping_velocity") == (1.0 if name != "lugre_dwell" else 0.0)
     assert get_param(raw, "bit_rock.dwell_slip") == (1e-2 if name == "lugre_dwell_slip" else 1e-3)
+
+
+@pytest.mark.parametrize("name, start, scene", [
+    ("rate_state", RATE_STATE_START, RATE_STATE),
+    ("rate_state_aged", RATE_AGED_START, RATE_AGED)])
+def test_rate_state_fits_are_their_reports(name, start, scene):
+    """The rate_state round's scenes (session 7; bags/README.md) hold the fitted values of their 0-20 s reports,
+    fitted from their start scenes with the objective their own 0-14 / 14-20 s selection chose; the keys not
+    fitted are the start scene's. No replay."""
+    import json
+
+    import yaml
+
+    from drill_twin.bag.replay import get_param
+
+    raw = yaml.safe_load(scene.read_text())
+    st = yaml.safe_load(start.read_text())
+    assert raw["bit_rock"]["friction_law"] == st["bit_rock"]["friction_law"] == "rate_state"
+    report = json.loads((ROOT / "bags" / f"ritto_run175_{name}_calibration.json").read_text())
+    selection = json.loads((ROOT / "bags" / f"ritto_run175_{name}_selection.json").read_text())
+    assert Path(report["scene_source"]).name == start.name
+    assert report["window_s"] == [0.0, 20.0] and report["objective"] == selection["chosen"]
+    assert Path(selection["calibration"].split("--scene ")[1].split()[0]).name == start.name
+    assert sorted(report["params"]) == sorted(f"bit_rock.{k}" for k in ("mu_s", "mu_k", "rate_coefficient", "dwell_gain"))
+    for n, p in report["params"].items():
+        assert get_param(raw, n) == pytest.approx(p["fitted"], rel=1e-9), n
+    for key in ("stribeck_velocity", "creep_velocity", "dwell_time", "dwell_slip", "stick_velocity", "viscous_friction"):
+        assert get_param(raw, f"bit_rock.{key}") == pytest.approx(get_param(st, f"bit_rock.{key}"), rel=1e-12), key
 
 
 def test_lugre_dwell_with_a_longer_memory_holds_the_stall_above_the_unaged_limit(rig_bag):
