@@ -126,6 +126,19 @@ def test_rate_state_scene_keys_and_their_errors():
 W_S_P, W_R_P = 0.5, 1e-6  # pendulum: Stribeck speed, regularisation speed w_r (rad/s)
 
 
+def _rate_pendulum(omega=0.2, mu=(MU_S, MU_K)):
+    """The torsional pendulum of tests/test_friction_laws.py with rate_state, integrated at rtol 1e-6 (at the
+    harness's rtol 1e-7 / atol 1e-9 CVODE fails its error test in the creep at w ~ 4e-5 rad/s: the creep speed is
+    exponentially sensitive to the torque, d ln w / dT = 1 / (W r a); rtol 1e-6, or atol 1e-12, runs)."""
+    from drill_twin.twin import Twin
+    from drill_twin.twin.twin import Setpoints
+
+    model = pendulum(law="rate_state", omega=omega, w_stribeck=W_S_P, w_stick=W_R_P, rate=(A, V_C),
+                     dwell=(0.0, 0.01, 1e-3), mu=mu).model
+    return Twin(model, rtol=1e-6, atol=1e-9, frame_s=0.005,
+                initial_setpoints=Setpoints(hook_velocity_m_s=0.0, surface_rpm=omega * 30 / np.pi))
+
+
 def _creep_rate(tq, w_s=W_S_P):
     """Closed-form creep of the law at torque tq (b = 0, quasi-static, w >> w_r): w = 2 v_c exp(-Psi(w) / a)
     sinh(tq / (W r a)), Psi(w) = g(w) (implicit in w through the Stribeck decay; solved by brentq)."""
@@ -139,16 +152,16 @@ def _creep_rate(tq, w_s=W_S_P):
     return np.exp(brentq(f, np.log(1e-12), np.log(0.1 * w_s)))  # below the fold of the creep curve
 
 
-@pytest.mark.slow
 def test_rate_state_pendulum_creeps_at_the_closed_form_rate_then_slides_at_the_kinetic_torque():
     """Torsional pendulum from rest (k 400 N m/rad, J 2 kg m^2, W r 1000 N m, top at 0.2 rad/s), rate_state with
     a = 0.02, v_c = 0.1 rad/s, no ageing, Stribeck mu_s 0.3 -> mu_k 0.1 over 0.5 rad/s. Before the slip the disc
     creeps at the closed-form rate for the torque it carries, w = 2 v_c exp(-Psi / a) sinh(T / (W r a)), within
-    3 % (the quasi-static closed form neglects J dw/dt), and the creep grows exponentially with the torque: d ln
-    w / dT = 1 / (W r a) within 3 % (the ln law; a karnopp bit would not move at all). With a flat base (mu_s = mu_k
+    1 % (the quasi-static closed form neglects J dw/dt), and the creep grows exponentially with the torque: d ln
+    w / dT = 1 / (W r a) within 2 % (the ln law; a karnopp bit would not move at all); it slips at the fold of
+    that creep curve within 1 %. With a flat base (mu_s = mu_k
     = 0.1, velocity-strengthening) and the top at 2 rad/s the disc settles to steady sliding at the top speed
-    with the law's kinetic torque W r a asinh(Omega / (2 v_c) exp(mu_k / a)) within 0.2 %."""
-    twin = pendulum(law="rate_state", w_stribeck=W_S_P, w_stick=W_R_P, rate=(A, V_C), dwell=(0.0, 0.01, 1e-3))
+    with the law's kinetic torque W r a asinh(Omega / (2 v_c) exp(mu_k / a)) within 1e-4."""
+    twin = _rate_pendulum()
     rec = twin.run(4.5)
     t, w, tq = rec["t_s"], rec["bit_rpm"] * np.pi / 30, rec["bit_torque_nm"]
     slip = np.flatnonzero(w > 0.1)
@@ -156,18 +169,22 @@ def test_rate_state_pendulum_creeps_at_the_closed_form_rate_then_slides_at_the_k
     creep = (t > 0.3) & (t < t[slip[0]]) & (w > 1e-4) & (w < 0.01)
     assert creep.sum() > 50
     ref = np.array([_creep_rate(q) for q in tq[creep]])
-    np.testing.assert_allclose(w[creep], ref, rtol=0.03)
+    np.testing.assert_allclose(w[creep], ref, rtol=0.01)
     lo = creep & (w < 1e-3)  # the Stribeck decay is < 0.2 % of its range here: d Psi / d ln w < 2 % of a
     slope = np.polyfit(tq[lo], np.log(w[lo]), 1)[0]
-    assert slope == pytest.approx(1.0 / (WOB * R_B * A), rel=0.03)
+    assert slope == pytest.approx(1.0 / (WOB * R_B * A), rel=0.02)
+    # it lets go at the fold of its quasi-static creep curve T(w) = W r a asinh(w / (2 v_c) exp(g(w) / a)) (where
+    # the Stribeck weakening outgrows the direct effect), not at a fixed static limit: 267 N m, 0.89 W r mu_s
+    ws = np.exp(np.linspace(np.log(1e-3), np.log(W_S_P), 4000))
+    fold = np.max(WOB * R_B * A * np.arcsinh(ws / (2 * V_C) * np.exp((MU_K + (MU_S - MU_K) * np.exp(-ws / W_S_P)) / A)))
+    assert tq.max() == pytest.approx(fold, rel=0.01) and fold < 0.95 * WOB * R_B * MU_S
     # steady sliding, velocity-strengthening law: the disc follows the top at the kinetic torque of the law
     omega = 2.0
-    twin = pendulum(law="rate_state", omega=omega, w_stribeck=W_S_P, w_stick=W_R_P, rate=(A, V_C),
-                    dwell=(0.0, 0.01, 1e-3), mu=(MU_K, MU_K))
+    twin = _rate_pendulum(omega=omega, mu=(MU_K, MU_K))
     rec = twin.run(8.0)
     t, w, tq = rec["t_s"], rec["bit_rpm"] * np.pi / 30, rec["bit_torque_nm"]
     late = t > 7.0
-    np.testing.assert_allclose(w[late], omega, rtol=2e-3)
+    np.testing.assert_allclose(w[late], omega, rtol=1e-4)
     t_kin = WOB * R_B * A * np.arcsinh(omega / (2 * V_C) * np.exp(MU_K / A))
-    np.testing.assert_allclose(tq[late], t_kin, rtol=2e-3)
+    np.testing.assert_allclose(tq[late], t_kin, rtol=1e-4)
     assert t_kin == pytest.approx(WOB * R_B * (MU_K + A * np.log(omega / V_C)), rel=1e-6)
