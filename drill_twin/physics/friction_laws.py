@@ -158,8 +158,16 @@ Laws:
   exp(Psi / a) for w_r = 0, capped near W r Psi / w_r by the regularisation): one real, stable eigenvalue
   -slope / J (about -5e5 /s for the rig's disc), stiff but harmless to an implicit method; the age's
   eigenvalue -|w|_e / D_c is real and stable (0 at rest, where theta grows linearly). Newton sees no corner.
-  What it costs: one unknown (band 5, as karnopp_dwell). Measured on the 5000 m goal case: see
-  bags/rate_state_cost.py (README's bit-friction row and bags/README.md "Rate-and-state friction").
+  Tolerance: the creep speed is exponentially sensitive to the torque (d ln w / dT = 1 / (W r a)); on the
+  torsional pendulum test (a = 0.02, w_r = 1e-6 rad/s) CVODE failed its error test in the creep at rtol 1e-7 /
+  atol 1e-9 and runs at rtol 1e-6 (695 steps) or atol 1e-12; the twin's rtol 1e-4 is far from that. What it
+  costs: one unknown (band 5, as karnopp_dwell). Measured on the 5000 m goal case (`python
+  bags/rate_state_cost.py`: bench twin's scene, 10 m segments, 30 s, rtol 1e-4, CPU time, load ~0.4-1; a = 0.01,
+  v_c = 0.1 rad/s, w_r = 1e-3 rad/s, the scene's mu_s 0.23, mu_k 0.06, w_s 3 rad/s): karnopp 4802 steps, 117
+  Jacobians, 0.71 s; lugre 4207 steps, 93 Jacobians, 0.63 s; rate_state with b = 0 3833 steps, 118 Jacobians,
+  5211 right-hand sides (1.36 per step against karnopp's 1.22: Newton does not struggle), 0.65 s; with b = 0.005,
+  theta_c 10 ms, D_c 1 mrad 3848 steps, 122 Jacobians, 0.58 s (stick fraction 0.223 and 0.234 against karnopp's
+  0.279: the disc creeps instead of being held; period 8.07 and 7.97 s against 7.86): no dearer than karnopp.
 """
 from __future__ import annotations
 
