@@ -84,7 +84,8 @@ BIT_ROCK_FIELDS = [
     Field("stribeck_velocity", "rad/s", default=1.0, check="positive", attr="stribeck_velocity_rad_s",
           doc="bit speed over which the friction decays from mu_s to mu_k (karnopp)"),
     Field("stick_velocity", "rad/s", default=0.05, check="positive", attr="stick_velocity_rad_s",
-          doc="width of the stick band (karnopp): below it the bit is held, above it slides"),
+          doc="width of the stick band (karnopp): below it the bit is held, above it slides; rate_state: w_r, the "
+              "speed below which its friction is viscous (its regularisation at rest; e.g. 1e-3 rad/s)"),
     Field("stick_time", "s", default=1.0e-3, check="positive", attr="stick_time_s",
           doc="time constant with which a stuck bit is brought to rest and held (karnopp)"),
     Field("dwell_gain", "dimensionless", default=0.0, check="nonneg", attr="dwell_gain",
