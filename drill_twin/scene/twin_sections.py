@@ -76,7 +76,8 @@ BIT_ROCK_FIELDS = [
               "(1 - exp(-t / dwell_time)); rate_state = rate-and-state friction (Rice, Lapusta & Ranjith 2001): "
               "rate_coefficient asinh(w / (2 creep_velocity) exp(Psi / rate_coefficient)), Psi karnopp's Stribeck "
               "curve plus dwell_gain ln(1 + theta / dwell_time), theta the contact age (Dieterich's ageing, "
-              "dwell_slip D_c): friction rising as ln(slip rate), a loaded bit creeps and does not break away"),
+              "dwell_slip D_c): friction rising as ln(slip rate): a loaded bit creeps, faster the harder it is pushed, instead of "
+              "breaking away at a fixed limit"),
     Field("mu_s", "dimensionless", default=0.2, check="nonneg", attr="mu_s",
           doc="static bit friction coefficient (karnopp): holding torque WOB r_b mu_s"),
     Field("mu_k", "dimensionless", default=0.1, check="nonneg", attr="mu_k",
