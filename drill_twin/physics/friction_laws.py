@@ -132,6 +132,42 @@ Laws:
   Jacobians, 0.59 s; lugre_dwell with dmu = 0 4126 steps, 101 Jacobians, 0.57 s; with dmu = 0.03, tau = 50 ms
   4301 steps, 103 Jacobians, 0.62 s (stick fraction 0.283 against lugre's 0.275, period 7.83 s against 7.85):
   no dearer than lugre or karnopp.
+- `rate_state`: regularised rate-and-state friction (Dieterich 1979, Ruina 1983; Marone 1998 review) in the
+  form of Rice, Lapusta & Ranjith (J. Mech. Phys. Solids 49, 2001, eq. 4; Lapusta et al. 2000), with karnopp's
+  Stribeck curve as its base and Dieterich's ageing law; state theta = the contact age "bit_contact_age":
+      mu(w, theta) = a asinh( w / (2 v_c) exp(Psi / a) ),
+      Psi(w, theta) = g(w) + b ln(1 + theta / theta_c),   g = mu_k + (mu_s - mu_k) exp(-|w|_e / w_s),
+      dtheta/dt = 1 - |w|_e theta / D_c,                   TOB = WOB r_b mu + sigma2 w,
+  a = bit_rock.rate_coefficient (the direct effect, dimensionless), v_c = bit_rock.creep_velocity (rad/s),
+  b = dwell_gain, theta_c = dwell_time, D_c = dwell_slip, sigma2 = viscous_friction, |w|_e karnopp_dwell's
+  smooth |w|. For |w| >> v_c exp(-Psi / a): mu = sign(w) (Psi + a ln(|w| / v_c)): the friction rises as a ln of
+  the slip rate (a disc pushed harder creeps faster instead of breaking away at a fixed limit), v_c is the slip
+  rate at which it equals Psi, and the Stribeck decay of g takes over at higher speed (velocity weakening where
+  (mu_s - mu_k) |w| / w_s exp(-|w| / w_s) > a). A disc at rest under a torque T creeps at
+  w = 2 v_c exp(-Psi / a) sinh(T / (W r a)) (exponentially slow below W r Psi: effectively held), and the
+  age raises Psi by b ln(1 + t_rest / theta_c) (b = 0: theta does not enter the torque). Sliding steadily at w,
+  theta = D_c / |w|. Regularisation at rest: the law is exactly the asinh form above for |w| >> w_r =
+  bit_rock.stick_velocity and is evaluated as (w / v_e) a asinh(v_e / (2 v_c) exp(Psi / a)), v_e = sqrt(w^2 +
+  w_r^2) (w_r = 0: the asinh form exactly): below w_r it is a viscous friction of slope ~W r (Psi + a ln(w_r /
+  v_c)) / w_r. Why: the asinh form's own width at rest, 2 v_c exp(-Psi / a), is 4e-15 rad/s for the test rig's
+  a = 0.0025, Psi = 0.079 (exp(Psi / a) = 5e13), a sign function to CVODE: its BDF failed its error test at
+  4.4 s of the 0-20 s replay (measured); with w_r = 1e-3 rad/s (0.01 rpm; the rig's scene) the same replay runs
+  in 12 s. log-domain evaluation: exp(Psi / a) never overflows (Psi / a can exceed 700). Why BDF can integrate it:
+  C-infinity in w and theta for w_r > 0 (v_e > 0, asinh and ln smooth, theta >= 0 in the solution since
+  dtheta/dt = 1 at theta = 0); at rest the law acts as a very stiff viscous damper (slope W r a / (2 v_c)
+  exp(Psi / a) for w_r = 0, capped near W r Psi / w_r by the regularisation): one real, stable eigenvalue
+  -slope / J (about -5e5 /s for the rig's disc), stiff but harmless to an implicit method; the age's
+  eigenvalue -|w|_e / D_c is real and stable (0 at rest, where theta grows linearly). Newton sees no corner.
+  Tolerance: the creep speed is exponentially sensitive to the torque (d ln w / dT = 1 / (W r a)); on the
+  torsional pendulum test (a = 0.02, w_r = 1e-6 rad/s) CVODE failed its error test in the creep at rtol 1e-7 /
+  atol 1e-9 and runs at rtol 1e-6 (695 steps) or atol 1e-12; the twin's rtol 1e-4 is far from that. What it
+  costs: one unknown (band 5, as karnopp_dwell). Measured on the 5000 m goal case (`python
+  bags/rate_state_cost.py`: bench twin's scene, 10 m segments, 30 s, rtol 1e-4, CPU time, load ~0.4-1; a = 0.01,
+  v_c = 0.1 rad/s, w_r = 1e-3 rad/s, the scene's mu_s 0.23, mu_k 0.06, w_s 3 rad/s): karnopp 4802 steps, 117
+  Jacobians, 0.71 s; lugre 4207 steps, 93 Jacobians, 0.63 s; rate_state with b = 0 3833 steps, 118 Jacobians,
+  5211 right-hand sides (1.36 per step against karnopp's 1.22: Newton does not struggle), 0.65 s; with b = 0.005,
+  theta_c 10 ms, D_c 1 mrad 3848 steps, 122 Jacobians, 0.58 s (stick fraction 0.223 and 0.234 against karnopp's
+  0.279: the disc creeps instead of being held; period 8.07 and 7.97 s against 7.86): no dearer than karnopp.
 """
 from __future__ import annotations
 
@@ -166,7 +202,9 @@ P_BRISTLE_C = 47  # sigma1: bristle damping, s/rad (lugre)
 P_VISCOUS = 48  # sigma2: viscous friction, N m s/rad (lugre)
 P_BIT_STATE2 = 49  # index of the law's second state in the rung's y (0: none; set by the rung)
 P_DAMPING_SPEED = 50  # w_d: speed over which the bristle damping fades, sigma1 exp(-(w / w_d)^2), rad/s (0: constant)
-N_SLOTS = 51
+P_RATE_A = 51  # a: direct-effect coefficient of rate_state, friction per e-fold of slip rate (dimensionless)
+P_CREEP_V = 52  # v_c: slip rate at which rate_state's friction equals Psi, rad/s
+N_SLOTS = 53
 # slot <- attribute of the scene's bit_rock section (scene/twin_sections.py), filled by the model for every
 # law (eq. 19's mu_d, a1, a2, velocity_scale are filled with the rest of bit_rock)
 SCENE_PARAMS = {
@@ -182,6 +220,8 @@ SCENE_PARAMS = {
     P_BRISTLE_C: "bristle_damping_s_rad",
     P_VISCOUS: "viscous_friction_nm_s_rad",
     P_DAMPING_SPEED: "bristle_damping_velocity_rad_s",
+    P_RATE_A: "rate_coefficient",
+    P_CREEP_V: "creep_velocity_rad_s",
 }
 
 
@@ -292,6 +332,40 @@ def lugre_dwell(wob_n, w, t_app, j, p, z, theta):
     return tq, dz, 1.0 - speed * theta / p[P_DWELL_SLIP]
 
 
+@njit(cache=True, inline="always")
+def rate_state_level(w, theta, p):
+    """Psi(w, theta) of rate_state: karnopp's Stribeck curve g(w) (smooth |w|_e) plus the ageing b ln(1 + theta /
+    theta_c); returns (Psi, |w|_e)."""
+    g, speed = lugre_stribeck_from(w, p, p[P_MU_S])
+    return g + p[P_DWELL_GAIN] * np.log1p(max(theta, 0.0) / p[P_DWELL_TIME]), speed
+
+
+@njit(cache=True, inline="always")
+def rate_state_mu(w, psi, p):
+    """mu = (w / v_e) a asinh(v_e / (2 v_c) exp(Psi / a)), v_e = sqrt(w^2 + w_r^2), w_r = p[P_W_STICK] (module
+    docstring): Rice, Lapusta & Ranjith's (2001) regularised law a asinh(w / (2 v_c) exp(Psi / a)) exactly when
+    w_r = 0, and for |w| >> w_r; below w_r a viscous friction. Computed in the log domain, ln x = ln(v_e / (2 v_c))
+    + Psi / a, with asinh x = ln x + ln 2 for ln x > 18 (exact to 1e-16 relative: the next term is exp(-2 ln x) / 4),
+    so exp never overflows, even at Psi / a > 700."""
+    v_e = np.sqrt(w * w + p[P_W_STICK] * p[P_W_STICK])
+    if v_e == 0.0:
+        return 0.0
+    a = p[P_RATE_A]
+    lx = np.log(v_e / (2.0 * p[P_CREEP_V])) + psi / a
+    mag = lx + np.log(2.0) if lx > 18.0 else np.arcsinh(np.exp(lx))
+    return a * mag * w / v_e
+
+
+@njit(cache=True, inline="always")
+def rate_state(wob_n, w, t_app, j, p, z):
+    """Regularised rate-and-state friction with a Stribeck base and Dieterich's ageing (module docstring):
+    z = theta, the contact age (s), dtheta/dt = 1 - |w|_e theta / D_c; mu = a asinh(w / (2 v_c) exp(Psi / a)),
+    Psi = g(w) + b ln(1 + theta / theta_c); TOB = WOB r_b mu + sigma2 w."""
+    psi, speed = rate_state_level(w, z, p)
+    mu = rate_state_mu(w, psi, p)
+    return wob_n * p[P_R_BIT] * mu + p[P_VISCOUS] * w, 1.0 - speed * z / p[P_DWELL_SLIP]
+
+
 class BitLaw(NamedTuple):
     law: Callable  # numba function (wob_n, w, t_app, j, p, z) -> (torque, dz/dt); with a second state
     #               (wob_n, w, t_app, j, p, z, z2) -> (torque, dz/dt, dz2/dt)
@@ -307,6 +381,7 @@ BIT_FRICTION_LAWS = {
     "karnopp_rising": BitLaw(karnopp_rising, state="bit_contact_age"),
     "lugre": BitLaw(lugre, state="bit_bristle_deflection"),
     "lugre_dwell": BitLaw(lugre_dwell, state="bit_bristle_deflection", state2="bit_contact_age"),
+    "rate_state": BitLaw(rate_state, state="bit_contact_age"),
 }
 BIT_LAW_CODES = {name: float(i) for i, name in enumerate(BIT_FRICTION_LAWS)}
 
@@ -331,6 +406,8 @@ def bit_friction_states(wob, w, t_app, j, p, z, z2):
         return _one_state(lugre(wob, w, t_app, j, p, z))
     if code == 5.0:
         return lugre_dwell(wob, w, t_app, j, p, z, z2)
+    if code == 6.0:
+        return _one_state(rate_state(wob, w, t_app, j, p, z))
     return _one_state(eq19(wob, w, t_app, j, p, z))
 
 
