@@ -8,8 +8,8 @@ the run, divided by the reference's mean bit RPM. Goal: 5000 m, 10 m segments, R
 with error <= 1 %.
 
 Friction laws: the goal case again for each bit friction law (--laws; the scene's own is karnopp, the
-smooth stick/slip law; eq19 is the paper's regularised law; lugre and lugre_dwell the bristle laws, run with
-the contact and ageing of LAW_SETTINGS), each against its own reference, to show what a bit that really
+smooth stick/slip law; eq19 is the paper's regularised law; lugre and lugre_dwell the bristle laws and rate_state, run with
+the contact, ageing and creep of LAW_SETTINGS), each against its own reference, to show what a bit that really
 sticks costs in steps and RTF. --wall-law picks the wall friction law of every run
 (physics.wall_friction_laws; the vertical goal case has little wall contact, so it changes little there).
 
@@ -40,6 +40,10 @@ LAW_SETTINGS = {
     "lugre": {"bristle_stiffness": "100 1/rad", "bristle_damping": "0.073 s/rad"},
     "lugre_dwell": {"bristle_stiffness": "100 1/rad", "bristle_damping": "0.073 s/rad", "dwell_gain": 0.03,
                     "dwell_time": "50 ms"},
+    # rate_state: direct effect a 0.01 around 1 rpm, ageing b 0.005 (theta_c 10 ms, D_c 1 mrad), regularised
+    # below w_r = stick_velocity 1e-3 rad/s (bags/rate_state_cost.py's second case)
+    "rate_state": {"rate_coefficient": 0.01, "creep_velocity": "0.1 rad/s", "stick_velocity": "1e-3 rad/s",
+                   "dwell_gain": 0.005, "dwell_time": "10 ms", "dwell_slip": "1 mrad"},
 }
 
 
@@ -48,7 +52,7 @@ def add_arguments(p) -> None:
     p.add_argument("--segments", default="20,10,5", help="pipe segment lengths in m (BHA: half)")
     p.add_argument("--rtols", default="1e-3,1e-4,1e-5", help="relative tolerances")
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
-    p.add_argument("--laws", default="karnopp,eq19,lugre,lugre_dwell", help="bit friction laws of the friction-law "
+    p.add_argument("--laws", default="karnopp,eq19,lugre,lugre_dwell,rate_state", help="bit friction laws of the friction-law "
                    "case (5000 m, 10 m segments, each rtol; the bristle laws with the contact and ageing of "
                    "LAW_SETTINGS); empty: skip")
     p.add_argument("--wall-law", default=None, help="wall friction law of every run (stribeck, karnopp; "
