@@ -73,9 +73,10 @@ def prm_from_sections(rig, br, mod, bit_radius_m: float, block_weight_n: float =
         raise ConfigError("bit_rock.friction_law", exc.args[0]) from None
     for slot, attr in FL.SCENE_PARAMS.items():
         p[slot] = getattr(br, attr)
-    if br.friction_law in ("karnopp", "karnopp_dwell", "karnopp_rising", "lugre", "lugre_dwell", "rate_state") and br.mu_s < br.mu_k:
+    row = FL.BIT_FRICTION_LAWS[br.friction_law]
+    if row.stribeck and br.mu_s < br.mu_k:
         raise ConfigError("bit_rock.mu_s", f"static friction {br.mu_s:g} is below the kinetic mu_k {br.mu_k:g}")
-    if br.friction_law in ("lugre", "lugre_dwell") and not br.mu_k > 0.0:
+    if row.bristle and not br.mu_k > 0.0:
         raise ConfigError("bit_rock.mu_k", f"the {br.friction_law} law needs a kinetic friction mu_k > 0 (got {br.mu_k:g}): "
                                            "its bristle relaxes as |w| / g(w), g -> mu_k")
     try:

@@ -7,7 +7,8 @@ parameter vector (physics.axial_torsional P_*), z the law's own state (a law wit
 dz/dt = 0). A row of BIT_FRICTION_LAWS names it: BitLaw(function, state), `state` the name of its state in
 the rung's layout ("" for none; the axial-torsional rung then adds that unknown and writes its index into
 p[P_BIT_STATE]); a law with two states names the second in BitLaw.state2 (index in p[P_BIT_STATE2]; its
-function takes z, z2 and returns (torque, dz/dt, dz2/dt)). To add a law: write its function here, add its row to
+function takes z, z2 and returns (torque, dz/dt, dz2/dt); the row's flags `stribeck` and `bristle` name the scene
+checks it needs: mu_s >= mu_k, mu_k > 0). To add a law: write its function here, add its row to
 BIT_FRICTION_LAWS and its line to `bit_friction_states` (a test checks every row is dispatched); the scene, the model and the docs read the
 table, nothing else changes. A law that needs a new parameter adds its slot and SCENE_PARAMS row here and
 its Field in the bit_rock table of scene/twin_sections.py (then `drill-twin scene --format >
@@ -371,17 +372,20 @@ class BitLaw(NamedTuple):
     #               (wob_n, w, t_app, j, p, z, z2) -> (torque, dz/dt, dz2/dt)
     state: str = ""  # name of the law's unknown in the rung's layout; "" when it has none
     state2: str = ""  # name of its second unknown (after the first); "" when it has none
+    stribeck: bool = False  # slides on karnopp's Stribeck curve from mu_s to mu_k: the scene must have mu_s >= mu_k
+    bristle: bool = False  # a bristle relaxing as |w| / g(w), g -> mu_k: the scene must have mu_k > 0
 
 
 # name -> law; the code the kernel sees is the row's position
 BIT_FRICTION_LAWS = {
     "eq19": BitLaw(eq19),
-    "karnopp": BitLaw(karnopp),
-    "karnopp_dwell": BitLaw(karnopp_dwell, state="bit_contact_age"),
-    "karnopp_rising": BitLaw(karnopp_rising, state="bit_contact_age"),
-    "lugre": BitLaw(lugre, state="bit_bristle_deflection"),
-    "lugre_dwell": BitLaw(lugre_dwell, state="bit_bristle_deflection", state2="bit_contact_age"),
-    "rate_state": BitLaw(rate_state, state="bit_contact_age"),
+    "karnopp": BitLaw(karnopp, stribeck=True),
+    "karnopp_dwell": BitLaw(karnopp_dwell, state="bit_contact_age", stribeck=True),
+    "karnopp_rising": BitLaw(karnopp_rising, state="bit_contact_age", stribeck=True),
+    "lugre": BitLaw(lugre, state="bit_bristle_deflection", stribeck=True, bristle=True),
+    "lugre_dwell": BitLaw(lugre_dwell, state="bit_bristle_deflection", state2="bit_contact_age", stribeck=True,
+                          bristle=True),
+    "rate_state": BitLaw(rate_state, state="bit_contact_age", stribeck=True),
 }
 BIT_LAW_CODES = {name: float(i) for i, name in enumerate(BIT_FRICTION_LAWS)}
 
