@@ -7,12 +7,12 @@ from drill_twin.physics.friction_laws import BIT_FRICTION_LAWS
 
 def test_every_law_setting_names_a_law_and_reaches_its_scene():
     assert set(bench_twin.LAW_SETTINGS) <= set(BIT_FRICTION_LAWS)
-    br = bench_twin._scene(5000.0, law="lugre_dwell").section("bit_rock")
+    br = bench_twin.goal_scene(5000.0, law="lugre_dwell").section("bit_rock")
     assert br.friction_law == "lugre_dwell"
     assert br.dwell_gain == pytest.approx(0.03)
     assert br.dwell_time_s == pytest.approx(0.05)
     assert br.bristle_damping_s_rad == pytest.approx(0.073)
-    assert bench_twin._scene(5000.0, law="karnopp").section("bit_rock").dwell_gain == 0.0
+    assert bench_twin.goal_scene(5000.0, law="karnopp").section("bit_rock").dwell_gain == 0.0
 
 
 def test_the_law_case_runs_the_stiction_laws_against_their_own_reference():

@@ -61,13 +61,17 @@ def add_arguments(p) -> None:
                    "5000 m, 10 m segments, each rtol); empty: skip")
 
 
-def _scene(length_m: float, lobe_amplitude_mm: float = 0.0, law: str | None = None, wall_law: str | None = None):
+def goal_scene(length_m: float, lobe_amplitude_mm: float = 0.0, law: str | None = None, wall_law: str | None = None,
+               bit_rock: dict | None = None):
+    """The stick-slip scene cut to length_m, with a bit law (and its LAW_SETTINGS), a wall law, lobes, and any
+    further bit_rock values (bit_rock: key -> scene value, after LAW_SETTINGS)."""
     from drill_twin.scene import scene_from_dict
 
     raw = yaml.safe_load(SCENE.read_text())
     if law:
         raw["bit_rock"]["friction_law"] = law
         raw["bit_rock"].update(LAW_SETTINGS.get(law, {}))
+    raw["bit_rock"].update(bit_rock or {})
     if wall_law:
         raw.setdefault("model", {})["wall_friction_law"] = wall_law
     raw["bit_rock"]["lobes"] = 3
@@ -90,8 +94,20 @@ def _run(scene, duration, segment_m, rtol):
     return rec, wall, twin
 
 
+def cpu_cost(scene, duration_s: float = 30.0, segment_m: float = 10.0, rtol: float = 1e-4) -> tuple:
+    """CPU time (time.process_time, so the machine's other load does not enter) of one run of `scene` after a
+    warm-up frame, with the twin's solver counters and its indicators: (cpu_s, stats, indicators)."""
+    from drill_twin.twin import Twin
+
+    twin = Twin.from_scene(scene, segment_m=segment_m, bha_segment_m=segment_m / 2, rtol=rtol)
+    twin.advance()
+    c0 = time.process_time()
+    twin.run(duration_s)
+    return time.process_time() - c0, twin.stats, twin.indicators()
+
+
 def _sweep(length, lobe_mm, segments, rtols, duration, progress=None, law=None, wall_law=None) -> list[dict]:
-    sc = _scene(length, lobe_mm, law, wall_law)
+    sc = goal_scene(length, lobe_mm, law, wall_law)
     law = sc.section("bit_rock").friction_law
     wall_law = sc.section("model").wall_friction_law
     ref, ref_wall, ref_twin = _run(sc, duration, 2.0, 1e-7)
@@ -126,7 +142,7 @@ def measure(lengths, segments, rtols, duration, lobes=(), progress=None, laws=()
         rows += _sweep(length, 0.0, segments, rtols, duration, progress, wall_law=wall_law)
     by_law = []
     for law in laws:
-        if law == _scene(5000.0).section("bit_rock").friction_law and 5000.0 in lengths and 10.0 in segments:
+        if law == goal_scene(5000.0).section("bit_rock").friction_law and 5000.0 in lengths and 10.0 in segments:
             by_law += [r for r in rows if r["length_m"] == 5000 and r["segment_m"] in (10.0, 2.0)]
         else:
             by_law += _sweep(5000.0, 0.0, [10.0], rtols, duration, progress, law=law, wall_law=wall_law)
@@ -137,8 +153,8 @@ def measure(lengths, segments, rtols, duration, lobes=(), progress=None, laws=()
     met = any(r["rtf"] >= GOAL_RTF and r["bit_rpm_err_pct"] <= GOAL_ERR_PCT for r in goal)
     return {"bench": NAME, "duration_s": duration, "machine": platform.processor() or platform.machine(),
             "python": platform.python_version(), "goal": {"rtf": GOAL_RTF, "err_pct": GOAL_ERR_PCT, "met": met},
-            "law": _scene(5000.0).section("bit_rock").friction_law,
-            "wall_law": _scene(5000.0, wall_law=wall_law).section("model").wall_friction_law, "rows": rows, "lobed": lobed, "laws": by_law}
+            "law": goal_scene(5000.0).section("bit_rock").friction_law,
+            "wall_law": goal_scene(5000.0, wall_law=wall_law).section("model").wall_friction_law, "rows": rows, "lobed": lobed, "laws": by_law}
 
 
 def markdown(r: dict) -> str:

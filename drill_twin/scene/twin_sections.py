@@ -91,14 +91,15 @@ BIT_ROCK_FIELDS = [
           doc="time constant with which a stuck bit is brought to rest and held (karnopp)"),
     Field("dwell_gain", "dimensionless", default=0.0, check="nonneg", attr="dwell_gain",
           doc="karnopp_dwell: growth of the static coefficient per e-fold of the time at rest (Dieterich's A); "
-              "karnopp_rising, lugre_dwell: its whole rise, mu_s at infinite dwell minus mu_s"),
+              "karnopp_rising, lugre_dwell: its whole rise, mu_s at infinite dwell minus mu_s; rate_state: b, the ageing "
+              "b ln(1 + theta / dwell_time)"),
     Field("dwell_time", "s", default=0.01, check="positive", attr="dwell_time_s",
           doc="karnopp_dwell: time at rest after which the static coefficient starts to grow (t0); "
               "karnopp_rising: time at rest at which half the rise is reached (gamma); lugre_dwell: time constant "
-              "of the rise (tau: 63 % of it after tau at rest)"),
+              "of the rise (tau: 63 % of it after tau at rest); rate_state: theta_c, the age at which the ageing starts"),
     Field("dwell_slip", "rad", default=1.0e-3, check="positive", attr="dwell_slip_rad",
-          doc="karnopp_dwell, karnopp_rising, lugre_dwell: slip angle over which a sliding bit forgets its time at "
-              "rest (D_c)"),
+          doc="karnopp_dwell, karnopp_rising, lugre_dwell, rate_state: slip angle over which a sliding bit forgets "
+              "its time at rest (D_c)"),
     Field("bristle_stiffness", "1/rad", default=100.0, check="positive", attr="bristle_stiffness_1_rad",
           doc="lugre: sigma0, friction coefficient per radian of bristle deflection (contact stiffness "
               "WOB r_b sigma0; pre-sliding deflection ~ mu_s / sigma0)"),
