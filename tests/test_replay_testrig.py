@@ -2,7 +2,7 @@
 
 The CSV is imported into a bag; the twin (shaft and disc identified on the first 20 s, a friction law
 calibrated on them by the commands in bags/README.md; the law and objective chosen on 0-20 s data only:
-SELECTED, the lugre fit; the karnopp fit config/scenes/ritto_testrig_calibrated.yaml is the runner-up)
+SELECTED, the lugre fit with the speed-faded bristle damping (session 7); the plain lugre fit is the runner-up)
 predicts 20-30 s driven by the measured top speed and WOB, and
 is held to the issue's goals against the measurements (bags/README.md): stick-slip period from cycles,
 median cycle peak bit speed, time with the bit below 1 rpm, the bit torque held through the 28.1-29.5 s
@@ -50,6 +50,10 @@ RATE_STATE_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_rate_s
 RATE_STATE = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_rate_state.yaml"
 RATE_AGED_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_rate_state_aged.yaml"
 RATE_AGED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_rate_state_aged.yaml"
+# lugre with the bristle damping faded with the speed (session 7): lugre's start scene plus w_d = 1 rad/s, fitted on
+# 0-20 s; SELECTED by the 0-20 s rule
+LUGRE_FADED_START = ROOT / "config" / "scenes" / "ritto_testrig_identified_lugre_damped.yaml"
+LUGRE_FADED = ROOT / "config" / "scenes" / "ritto_testrig_calibrated_lugre_damped.yaml"
 DRIVE = dict(lowpass_hz=10.0)
 # each law's 0-14 / 14-20 s objective selection (bags/select_objective.py) and its 0-20 s fit; the rule that
 # picks the objective picks the law: the lowest validation score S of each law's chosen objective
@@ -63,8 +67,9 @@ SELECTIONS = {
     "lugre_dwell, faded damping, D_c 10 mrad": ("ritto_run175_lugre_dwell_slip_selection.json", LUGRE_SLIP),
     "rate_state": ("ritto_run175_rate_state_selection.json", RATE_STATE),
     "rate_state, ageing from the holds": ("ritto_run175_rate_state_aged_selection.json", RATE_AGED),
+    "lugre, faded damping": ("ritto_run175_lugre_damped_selection.json", LUGRE_FADED),
 }
-SELECTED = LUGRE  # the twin's prediction of 20-30 s (bags/README.md); the karnopp fit is the runner-up
+SELECTED = LUGRE_FADED  # the twin's prediction of 20-30 s (bags/README.md); the plain lugre fit is the runner-up
 
 pytestmark = pytest.mark.skipif(not CSV.is_file() and not os.environ.get("CI"),
                                 reason=f"test-rig data not found at {CSV}; under CI it must be there")
@@ -247,6 +252,45 @@ def test_lugre_fit_is_its_report_and_creeps_off_zero_like_the_rig(rig_bag):
     wr = float(np.mean(res.outputs["wob_n"][stall])) * get_param(raw, "bit_rock.bit_radius")
     assert 0.5 * wr * get_param(raw, "bit_rock.mu_s") < g["stall_torque_nm"]["twin"] <= 1.001 * wr * get_param(
         raw, "bit_rock.mu_s")
+
+
+def test_selected_faded_damping_fit_is_its_report_and_meets_the_period_and_peak_goals(rig_bag):
+    """ritto_testrig_calibrated_lugre_damped.yaml (the selected fit, session 7) holds the fitted values of its 0-20 s
+    report, fitted with the objective its own 0-14 / 14-20 s selection chose, from a start scene that is lugre's
+    with one key added (bristle_damping_velocity 1 rad/s, fixed). Replayed on 20-30 s against the data: the
+    period from cycles and the median cycle peak meet the issue's goals (5 %, 10 %; bags/README.md: -4.3 %,
+    +6.3 %), which the plain lugre fit misses (its contact-mode rebounds count as cycles); through the stall the
+    disc stays at rest holding no more than the bristle's static limit W r mu_s."""
+    import json
+
+    import yaml
+
+    from drill_twin.bag.replay import get_param
+
+    raw = yaml.safe_load(LUGRE_FADED.read_text())
+    st = yaml.safe_load(LUGRE_FADED_START.read_text())
+    lugre_start = yaml.safe_load(LUGRE_START.read_text())
+    assert raw["bit_rock"]["friction_law"] == "lugre"
+    assert {k: v for k, v in st["bit_rock"].items() if k != "bristle_damping_velocity"} == lugre_start["bit_rock"]
+    assert get_param(st, "bit_rock.bristle_damping_velocity") == 1.0
+    assert {k: v for k, v in st.items() if k != "bit_rock"} == {k: v for k, v in lugre_start.items() if k != "bit_rock"}
+    report = json.loads((ROOT / "bags" / "ritto_run175_lugre_damped_calibration.json").read_text())
+    selection = json.loads((ROOT / "bags" / "ritto_run175_lugre_damped_selection.json").read_text())
+    assert Path(report["scene_source"]).name == LUGRE_FADED_START.name
+    assert report["window_s"] == [0.0, 20.0] and report["objective"] == selection["chosen"]
+    assert Path(selection["calibration"].split("--scene ")[1].split()[0]).name == LUGRE_FADED_START.name
+    for n, p in report["params"].items():
+        assert get_param(raw, n) == pytest.approx(p["fitted"], rel=1e-9), n
+    assert get_param(raw, "bit_rock.bristle_damping_velocity") == 1.0
+
+    res = replay(rig_bag, LUGRE_FADED, ReplayOptions(window=(20.0, 30.0), warmup_s=1.0, **DRIVE))
+    g = goal_quantities(res)
+    assert g["period_s"]["twin"] == pytest.approx(g["period_s"]["measured"], rel=0.05)
+    assert g["peak_rpm_median"]["twin"] == pytest.approx(g["peak_rpm_median"]["measured"], rel=0.10)
+    stall = (res.t_s >= STALL[0]) & (res.t_s <= STALL[1])
+    assert np.mean(np.abs(res.outputs["bit_rpm"][stall]) < 1.0) > 0.85
+    wr = float(np.mean(res.outputs["wob_n"][stall])) * get_param(raw, "bit_rock.bit_radius")
+    assert g["stall_torque_nm"]["twin"] <= 1.001 * wr * get_param(raw, "bit_rock.mu_s")
 
 
 @pytest.mark.slow
