@@ -21,7 +21,7 @@ from scipy.signal import butter, sosfiltfilt
 J_DISC, R_BIT, RPM = 0.0037, 0.05, np.pi / 30.0
 
 
-def creep_offs(t, w_rpm, mu, lo=1.0, hi=20.0, t_end=20.0):
+def creep_offs(t, w_rpm, lo=1.0, hi=20.0, t_end=20.0):
     """Per spell below lo rpm (t < t_end): indices of the creep-off from the spell's end to the first sample above hi."""
     out = []
     below = np.abs(w_rpm) < lo
@@ -57,7 +57,7 @@ def main(argv=None):
     wob = sosfiltfilt(sos, d["wob_n"])
     dw = np.gradient(w * RPM, t)
     mu = (tq - J_DISC * dw) / (wob * R_BIT)
-    spells = creep_offs(t, w, mu)
+    spells = creep_offs(t, w)
     x_all, y_all, slopes, psis = [], [], [], []
     for idx in spells:
         x = np.log(w[idx] / 1.0)

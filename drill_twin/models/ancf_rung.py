@@ -53,7 +53,7 @@ from drill_twin.physics import axial_torsional as K
 from drill_twin.physics import contact as C
 from drill_twin.physics import friction_laws as FL
 from drill_twin.physics.ancf_assembly import BAND
-from drill_twin.physics.ancf_element import MODE_ISO, NDOF_NODE, element_strains
+from drill_twin.physics.ancf_element import MODE_ISO, NDOF_NODE, NODE_TWIST, element_strains
 from drill_twin.physics.ancf_residual import (HALF_BAND, added_mass_band, added_mass_residual, block_band_jacobian,
                                              block_residual)
 from drill_twin.physics.top_drive import MODE_KINEMATIC
@@ -236,12 +236,12 @@ class AncfRung(RigInputs):
         for base in (b0, bb):
             for c in range(3):
                 cols += [o + 2 * (base + c), o + 2 * (base + c) + 1]
-            cols.append(o + 2 * (base + 3) + 1)
+            cols.append(o + 2 * (base + NODE_TWIST) + 1)
         cols += [self.OFFSETS[s] for s in BIT_STATES]
         self._fd_cols = np.array(sorted(set(cols)), dtype=np.int64)
         self._extra_rows = np.array([0, 1, 2] + [self.OFFSETS[s] for s in BIT_STATES], dtype=np.int64)
-        self.row_theta0 = o + 2 * 3 + 1
-        self.row_theta_bit = o + 2 * (bb + 3) + 1
+        self.row_theta0 = o + 2 * NODE_TWIST + 1
+        self.row_theta_bit = o + 2 * (bb + NODE_TWIST) + 1
         self._has_added = bool(np.any(self.added_a > 0.0))
         self.j_bit = float(at.nodes[-1, K.N_J])  # the bit node's rotary inertia (a stuck bit's friction law)
         self.explicit = None  # model.mass: lumped -> drill_twin.models.ancf_explicit.LumpedExplicitForm
@@ -340,7 +340,7 @@ class AncfRung(RigInputs):
         """The rig's boundary terms (hook, top drive eqs. 16-17, bit eqs. 18-19) into res, given the beam's net force
         f_beam (its bit-node axial row is the WOB's reaction); public for the lumped explicit form."""
         g = self._g
-        ow = self._rig(t, y, yp, f_beam[NDOF_NODE * self.bit_node + 3], g)
+        ow = self._rig(t, y, yp, f_beam[NDOF_NODE * self.bit_node + NODE_TWIST], g)
         # rows 0-2 and the bit states set, the free force rows of node 0 and the bit node (_boundary_rows) added
         RB.apply_boundary(res, g, self.off, self.bit_node, self.hole.fixed, self._extra_rows, ow)
 
@@ -351,7 +351,7 @@ class AncfRung(RigInputs):
         held = np.concatenate([self.hole.fixed[0:NDOF_NODE], self.hole.fixed[bb:bb + NDOF_NODE]])
         cached = getattr(self, "_rows_cache", None)
         if cached is None or not np.array_equal(cached[0], held):
-            rows = np.concatenate([o + 2 * np.arange(7) + 1, o + 2 * (bb + np.arange(7)) + 1])
+            rows = np.concatenate([o + 2 * np.arange(NDOF_NODE) + 1, o + 2 * (bb + np.arange(NDOF_NODE)) + 1])
             cached = (held, rows[~held])
             self._rows_cache = cached
         return cached[1]
@@ -376,9 +376,9 @@ class AncfRung(RigInputs):
         # forward differences of the boundary terms (drill_twin.physics.ancf_rig_boundary)
         g0 = self._res0
         g1 = self._res1
-        ftb = float(f_beam[NDOF_NODE * self.bit_node + 3])
+        ftb = float(f_beam[NDOF_NODE * self.bit_node + NODE_TWIST])
         self._rig(t, y, yp, ftb, g0)
-        rows = np.concatenate([[0, 1, 2], self._boundary_rows(), [self.OFFSETS[s] for s in BIT_STATES]])
+        rows = np.concatenate([self._extra_rows, self._boundary_rows()])
         if mode_kin:
             rows = np.union1d(rows, [self.row_theta0])
         rows = rows.astype(np.int64)
@@ -390,7 +390,7 @@ class AncfRung(RigInputs):
         # which couples the bit row to the beam coordinates around it: chain rule through f's band
         if self.prm[K.P_BIT_LAW] != 0.0:
             rb = self.row_theta_bit
-            jb = NDOF_NODE * self.bit_node + 3
+            jb = NDOF_NODE * self.bit_node + NODE_TWIST
             ht = 1e-3 * max(abs(f_beam[jb]), 1.0)
             self._rig(t, y, yp, ftb + ht, g1)
             dtq = (g1[rb] - g0[rb]) / ht  # d(bit row) / d f_theta_b
@@ -447,14 +447,14 @@ class AncfRung(RigInputs):
         surf = float(acc + f_top)
         motor_tq = d["motor_torque_nm"]
         if not np.isfinite(motor_tq):
-            motor_tq = surf + self.prm[K.P_J_TD] * yp[self.row_theta0] + self.prm[K.P_C_ROTOR] * v[3]
+            motor_tq = surf + self.prm[K.P_J_TD] * yp[self.row_theta0] + self.prm[K.P_C_ROTOR] * v[NODE_TWIST]
         bb = NDOF_NODE * self.bit_node
         drilled = y[self.OFFSETS["drilled"]]
         out = {
             "hookload_n": float(d["hookload_n"]),
             "surface_torque_nm": surf,
-            "top_drive_rpm": float(v[3] * RAD_S_TO_RPM),
-            "bit_rpm": float(v[bb + 3] * RAD_S_TO_RPM),
+            "top_drive_rpm": float(v[NODE_TWIST] * RAD_S_TO_RPM),
+            "bit_rpm": float(v[bb + NODE_TWIST] * RAD_S_TO_RPM),
             "wob_n": float(d["wob_n"]),
             "bit_torque_nm": float(d["bit_torque_nm"]),
             "bit_depth_m": float(self.hole_depth0_m + drilled + d["gap_m"]),

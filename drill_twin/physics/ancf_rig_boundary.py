@@ -20,7 +20,7 @@ from numba import njit
 
 from drill_twin.physics import axial_torsional as K
 from drill_twin.physics import friction_laws as FL
-from drill_twin.physics.ancf_element import NDOF_NODE
+from drill_twin.physics.ancf_element import NDOF_NODE, NODE_TWIST
 from drill_twin.physics.bit_rock import lobe_profile, rop, wob_static
 from drill_twin.physics.hoist import line_force
 from drill_twin.physics.kernel_cache import drop_stale_cache
@@ -31,7 +31,6 @@ from drill_twin.physics.top_drive import (MODE_KINEMATIC, MODE_RPM, current_rate
 drop_stale_cache(__file__, ("ancf_element.py", "axial_torsional.py", "friction_laws.py", "bit_rock.py", "hoist.py",
                             "smooth.py", "top_drive.py"))
 
-NDOF = 7
 # diag slots
 DG_HOOKLOAD = 0
 DG_V_HOOK = 1
@@ -63,8 +62,8 @@ def rig_boundary(t, y, yp, off, nb, bit_node, q_ref, t_top, t_bit, a_bit, md_bit
     g[iC] = 0.0
     g[iS] = 0.0
     g[iDr] = 0.0
-    bb = NDOF * bit_node
-    for k in range(NDOF):
+    bb = NDOF_NODE * bit_node
+    for k in range(NDOF_NODE):
         g[o + 2 * k + 1] = 0.0
         g[o + 2 * (bb + k) + 1] = 0.0
     overwrite = -1
@@ -84,8 +83,8 @@ def rig_boundary(t, y, yp, off, nb, bit_node, q_ref, t_top, t_bit, a_bit, md_bit
         diag[DG_HOOKLOAD] = fl
         diag[DG_V_HOOK] = v_hook
         # --- top drive (eqs. 16-17) on the top twist ---
-        w0 = y[o + 2 * 3 + 1]
-        r0 = o + 2 * 3 + 1
+        w0 = y[o + 2 * NODE_TWIST + 1]
+        r0 = o + 2 * NODE_TWIST + 1
         j_td = p[K.P_J_TD]
         mode = p[K.P_TD_MODE]
         km, gear = p[K.P_K_M], p[K.P_GEAR]
@@ -121,7 +120,7 @@ def rig_boundary(t, y, yp, off, nb, bit_node, q_ref, t_top, t_bit, a_bit, md_bit
     for i in range(3):
         ub_t += t_bit[i] * y[o + 2 * (bb + i)]
         vb += t_bit[i] * y[o + 2 * (bb + i) + 1]
-    wb = y[o + 2 * (bb + 3) + 1]
+    wb = y[o + 2 * (bb + NODE_TWIST) + 1]
     c, s = y[iC], y[iS]
     gap = ub_t + md_bit_ref - hole_depth0 - y[iDr]
     nl = p[K.P_N_LOBES] if p[K.P_S0] != 0.0 else 0.0
@@ -153,7 +152,7 @@ def rig_boundary(t, y, yp, off, nb, bit_node, q_ref, t_top, t_bit, a_bit, md_bit
     rt = rho[0] * t_bit[0] + rho[1] * t_bit[1] + rho[2] * t_bit[2]
     for i in range(3):
         g[o + 2 * (bb + i) + 1] += wob * t_bit[i] + k_bit_lat * on * (rho[i] - rt * t_bit[i])
-    g[o + 2 * (bb + 3) + 1] += tq_bit
+    g[o + 2 * (bb + NODE_TWIST) + 1] += tq_bit
     diag[DG_WOB] = wob
     diag[DG_TOB] = tq_bit
     diag[DG_ROP] = rate
